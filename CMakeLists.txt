@@ -42,7 +42,10 @@ add_library(ibatm_warnings INTERFACE)
 target_compile_options(ibatm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow
   $<$<BOOL:${IBATM_WARNINGS_AS_ERRORS}>:-Werror>
   # GCC 12 reports std::string concatenation as overlapping memcpy (GCC bug 105329).
-  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>)
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
+  # GCC 12's own AVX-512 headers start vectors as _mm512_undefined_*() and then warn
+  # that they may be used uninitialised (GCC bug 105593, fixed in 13).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
 
 add_library(ibatm_options INTERFACE)
 if(IBATM_NATIVE)

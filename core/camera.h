@@ -29,6 +29,26 @@ struct RaySamples {
         const double u = k + offset;
         return {p0[0] + u * stepIndex[0], p0[1] + u * stepIndex[1], p0[2] + u * stepIndex[2]};
     }
+
+    /// The fast path's positions, in float: sample k at base + float(k)·step, with base the
+    /// position of sample 0 rounded once. Every fast sampler uses this expression (built
+    /// without FMA contraction), so a sample's position depends only on k; its error is a
+    /// few ulps of the box size, covered by the macro cells' one-voxel apron.
+    struct FloatSteps {
+        float base[3], step[3];
+    };
+    FloatSteps floatSteps() const
+    {
+        const auto b = position(0.0);
+        return {{float(b[0]), float(b[1]), float(b[2])},
+                {float(stepIndex[0]), float(stepIndex[1]), float(stepIndex[2])}};
+    }
+    std::array<float, 3> floatPosition(int64_t k) const
+    {
+        const FloatSteps f = floatSteps();
+        const float u = float(int32_t(k));
+        return {f.base[0] + u * f.step[0], f.base[1] + u * f.step[1], f.base[2] + u * f.step[2]};
+    }
 };
 
 struct CameraSettings {

@@ -15,6 +15,7 @@
 /// depend on whether gradients are sampled too.
 #pragma once
 
+#include "core/dense_sampler_avx512.h"
 #include "core/volume.h"
 
 #include <algorithm>
@@ -64,75 +65,82 @@ public:
     /// The longest run sampled at once (a ray segment).
     static constexpr int kMaxRun = 64;
 
-    /// Positions of a packet of rays: lane r's sample i sits at p_r + ((k_r + i) + o_r)·d_r
-    /// (k_r the segment's first sample index, o_r the ray's offset), computed in double
-    /// as RaySamples::position does and rounded once, so a sample's position depends
-    /// only on its index on the ray (not on where a segment starts, nor on skipping).
+    /// Positions of a packet of rays: lane r's sample i sits at base_r + float(k_r + i)·d_r
+    /// in float (RaySamples::floatPosition), so a sample's position depends only on its
+    /// index on the ray (not on where a segment starts, nor on skipping).
     struct Lanes {
         static constexpr int kMax = 16;
         int count = 0;
-        alignas(64) double px[kMax], py[kMax], pz[kMax];
-        alignas(64) double dx[kMax], dy[kMax], dz[kMax];
-        alignas(64) double k[kMax], offset[kMax];
+        alignas(64) float bx[kMax], by[kMax], bz[kMax];
+        alignas(64) float dx[kMax], dy[kMax], dz[kMax];
+        alignas(64) int32_t k[kMax];  ///< the segment's first sample index
     };
 
     /// out[i·Lanes::kMax + r] = s at lane r's sample i, for i < n. Vectorised across the
-    /// lanes: adjacent rays' samples are neighbours, so the gathers stay in L1.
+    /// lanes: adjacent rays' samples are neighbours, so the gathers stay in L1. Lanes
+    /// past l.count must hold copies of a valid lane (their outputs are ignored).
     void valuesAcross(const Lanes& l, int n, float* __restrict out) const
+    {
+#if defined(__AVX512F__)
+        if (mStride[0] == 1) {
+            avx512::valuesAcross16(laneGrid(), lanes16(l), n, out);
+            return;
+        }
+#endif
+        valuesAcrossPortable(l, n, out);
+    }
+
+    /// The lane loop in portable C++ (auto-vectorised): the reference for the SIMD path.
+    void valuesAcrossPortable(const Lanes& l, int n, float* __restrict out) const
     {
         const float* __restrict v = mValues;
         const int nr = l.count;
-        const float mx = mMax[0], my = mMax[1], mz = mMax[2];
-        const int cx = mCellMax[0], cy = mCellMax[1], cz = mCellMax[2];
         const int32_t sx = int32_t(mStride[0]), sy = int32_t(mStride[1]), sz = int32_t(mStride[2]);
         for (int i = 0; i < n; ++i) {
-            const double di = double(i);
             float* __restrict o = out + i * Lanes::kMax;
 #pragma omp simd
             for (int r = 0; r < nr; ++r) {
-                const double ui = (l.k[r] + di) + l.offset[r];
-                const float x = std::min(std::max(float(l.px[r] + ui * l.dx[r]), 0.0f), mx);
-                const float y = std::min(std::max(float(l.py[r] + ui * l.dy[r]), 0.0f), my);
-                const float z = std::min(std::max(float(l.pz[r] + ui * l.dz[r]), 0.0f), mz);
-                const int ix = std::min(int(x), cx), iy = std::min(int(y), cy), iz = std::min(int(z), cz);
-                const float fx = x - float(ix), fy = y - float(iy), fz = z - float(iz);
-                const float gx = 1.0f - fx, gy = 1.0f - fy, gz = 1.0f - fz;
-                const int32_t b = ix * sx + iy * sy + iz * sz;
-                const float a0 = gy * v[b] + fy * v[b + sy];
-                const float a1 = gy * v[b + sz] + fy * v[b + sz + sy];
-                const float b0 = gy * v[b + sx] + fy * v[b + sx + sy];
-                const float b1 = gy * v[b + sx + sz] + fy * v[b + sx + sz + sy];
-                const float xa = gz * a0 + fz * a1;
-                const float xb = gz * b0 + fz * b1;
-                o[r] = gx * xa + fx * xb;
+                const Cell c = locate(l, r, i);
+                const int32_t b = c.offset;
+                const float gx = 1.0f - c.fx, gy = 1.0f - c.fy, gz = 1.0f - c.fz;
+                const float a0 = gy * v[b] + c.fy * v[b + sy];
+                const float a1 = gy * v[b + sz] + c.fy * v[b + sz + sy];
+                const float b0 = gy * v[b + sx] + c.fy * v[b + sx + sy];
+                const float b1 = gy * v[b + sx + sz] + c.fy * v[b + sx + sz + sy];
+                const float xa = gz * a0 + c.fz * a1;
+                const float xb = gz * b0 + c.fz * b1;
+                o[r] = gx * xa + c.fx * xb;
             }
         }
     }
 
-    /// s and ∇s/G at every lane's samples i < n, in the same [i·kMax + r] layout: for
-    /// each i, the cells of all lanes (vectorised), then each lane's four 8-wide loads.
+    /// s and ∇s/G at every lane's samples i < n, in the same [i·kMax + r] layout.
     void valuesAndGradientsAcross(const Lanes& l, int n, float* __restrict s, float* __restrict gx,
                                   float* __restrict gy, float* __restrict gz) const
     {
+#if defined(__AVX512F__)
+        if (mStride[0] == 1) {
+            avx512::valuesAndGradientsAcross16(laneGrid(), mValueGradients, lanes16(l), n, s, gx, gy, gz);
+            return;
+        }
+#endif
+        valuesAndGradientsAcrossPortable(l, n, s, gx, gy, gz);
+    }
+
+    /// The portable form: for each i, the cells of all lanes, then each lane's four
+    /// 8-wide loads (interpolatePacked).
+    void valuesAndGradientsAcrossPortable(const Lanes& l, int n, float* __restrict s, float* __restrict gx,
+                                          float* __restrict gy, float* __restrict gz) const
+    {
         const int nr = l.count;
-        const float mx = mMax[0], my = mMax[1], mz = mMax[2];
-        const int cx = mCellMax[0], cy = mCellMax[1], cz = mCellMax[2];
-        const int64_t sy = mStride[1], sz = mStride[2];
         alignas(64) int64_t cell[Lanes::kMax];
         alignas(64) float fx[Lanes::kMax], fy[Lanes::kMax], fz[Lanes::kMax];
         for (int i = 0; i < n; ++i) {
-            const double di = double(i);
 #pragma omp simd
             for (int r = 0; r < nr; ++r) {
-                const double ui = (l.k[r] + di) + l.offset[r];
-                const float x = std::min(std::max(float(l.px[r] + ui * l.dx[r]), 0.0f), mx);
-                const float y = std::min(std::max(float(l.py[r] + ui * l.dy[r]), 0.0f), my);
-                const float z = std::min(std::max(float(l.pz[r] + ui * l.dz[r]), 0.0f), mz);
-                const int ix = std::min(int(x), cx), iy = std::min(int(y), cy), iz = std::min(int(z), cz);
-                fx[r] = x - float(ix);
-                fy[r] = y - float(iy);
-                fz[r] = z - float(iz);
-                cell[r] = int64_t(ix) + int64_t(iy) * sy + int64_t(iz) * sz;
+                const Cell c = locate(l, r, i);
+                cell[r] = c.offset;
+                fx[r] = c.fx, fy[r] = c.fy, fz[r] = c.fz;
             }
             const int k = i * Lanes::kMax;
             interpolatePacked(nr, cell, fx, fy, fz, s + k, gx + k, gy + k, gz + k);
@@ -144,6 +152,35 @@ public:
 
 
 private:
+#if defined(__AVX512F__)
+    avx512::LaneGrid laneGrid() const
+    {
+        return {mValues, {mMax[0], mMax[1], mMax[2]}, {mCellMax[0], mCellMax[1], mCellMax[2]}, int32_t(mStride[1]),
+                int32_t(mStride[2])};
+    }
+    static avx512::Lanes16 lanes16(const Lanes& l) { return avx512::loadLanes(l.bx, l.by, l.bz, l.dx, l.dy, l.dz, l.k); }
+#endif
+
+    /// A sample's cell: the linear index of its lower corner and its fractions.
+    struct Cell {
+        int32_t offset;
+        float fx, fy, fz;
+    };
+
+    /// Lane r's sample i, clamped to the box (the one place the lane paths locate samples).
+    [[gnu::always_inline]] Cell locate(const Lanes& l, int r, int i) const
+    {
+        const float u = float(l.k[r] + i);
+        const float x = std::min(std::max(l.bx[r] + u * l.dx[r], 0.0f), mMax[0]);
+        const float y = std::min(std::max(l.by[r] + u * l.dy[r], 0.0f), mMax[1]);
+        const float z = std::min(std::max(l.bz[r] + u * l.dz[r], 0.0f), mMax[2]);
+        const int ix = std::min(int(x), mCellMax[0]), iy = std::min(int(y), mCellMax[1]),
+                  iz = std::min(int(z), mCellMax[2]);
+        // Along a single-voxel x axis ix is 0; the x stride is folded in as 1 or 0.
+        return {ix + iy * int32_t(mStride[1]) + iz * int32_t(mStride[2]), x - float(ix), y - float(iy),
+                z - float(iz)};
+    }
+
     /// For each j < n: {s, ∇s/G} at the packed cell[j] with fractions f[j]. The two
     /// x-neighbours {s, ∇s/G}{x, x+1} of a corner pair are 32 contiguous bytes, so four
     /// 8-wide loads fetch all eight corners; lerp in y and z on both neighbours at

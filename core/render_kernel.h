@@ -97,12 +97,17 @@ public:
             }
             if (nl == 0) break;
             samplePacket(lanes, firsts, nl, span);
+            if (mInputs & kNeedGradient) gradientMagnitudes(span * kPacket);
             for (int l = 0; l < nl; ++l) {
                 evaluated += counts[l];
                 mRayState[lanes[l]].next += counts[l];
             }
             if (mComposites) {
                 compositePacket(lanes, firsts, counts, nl, span);
+            } else if (const Mode mode = mSettings.compositing.mode; mode == Mode::Mip || mode == Mode::Minip) {
+                projectLanes(mBlockS, lanes, counts, nl, span, mode == Mode::Mip);
+            } else if (mode == Mode::Mgmp) {
+                projectLanes(mBlockG, lanes, counts, nl, span, true);
             } else {
                 for (int l = 0; l < nl; ++l) {
                     loadSegment(lanes[l], l, firsts[l], counts[l]);
@@ -259,42 +264,56 @@ private:
         DenseSampler::Lanes l;
         l.count = nl;
         for (int k = 0; k < nl; ++k) {
-            const RaySamples& ray = *mRays[lanes[k]];
-            l.px[k] = ray.p0[0], l.py[k] = ray.p0[1], l.pz[k] = ray.p0[2];
-            l.dx[k] = ray.stepIndex[0], l.dy[k] = ray.stepIndex[1], l.dz[k] = ray.stepIndex[2];
-            l.k[k] = double(firsts[k]);
-            l.offset[k] = ray.offset;
+            const RaySamples::FloatSteps f = mRays[lanes[k]]->floatSteps();
+            l.bx[k] = f.base[0], l.by[k] = f.base[1], l.bz[k] = f.base[2];
+            l.dx[k] = f.step[0], l.dy[k] = f.step[1], l.dz[k] = f.step[2];
+            l.k[k] = int32_t(firsts[k]);
+        }
+        for (int k = nl; k < kPacket; ++k) {  // idle lanes repeat lane 0
+            l.bx[k] = l.bx[0], l.by[k] = l.by[0], l.bz[k] = l.bz[0];
+            l.dx[k] = l.dx[0], l.dy[k] = l.dy[0], l.dz[k] = l.dz[0];
+            l.k[k] = l.k[0];
         }
         const bool needG = mInputs & kNeedGradient;
         if constexpr (std::is_same_v<Sampler, DenseSampler>) {
-            if (needG) {
-                mSampler.valuesAndGradientsAcross(l, span, mBlockS, mBlockGx, mBlockGy, mBlockGz);
-                return;
-            }
             if (mSampler.supportsLanes()) {
-                mSampler.valuesAcross(l, span, mBlockS);
+                if (needG)
+                    mSampler.valuesAndGradientsAcross(l, span, mBlockS, mBlockGx, mBlockGy, mBlockGz);
+                else
+                    mSampler.valuesAcross(l, span, mBlockS);
                 return;
             }
         }
         for (int k = 0; k < nl; ++k) {
             for (int i = 0; i < span; ++i) {
-                const RaySamples& ray = *mRays[lanes[k]];
-                const auto p = ray.position(double(firsts[k] + i));
-                const float x = float(p[0]), y = float(p[1]), z = float(p[2]);
+                const auto p = mRays[lanes[k]]->floatPosition(firsts[k] + i);
                 const int b = i * kPacket + k;
                 if constexpr (std::is_same_v<Sampler, DenseSampler>) {
-                    const float base[3] = {x, y, z}, step[3] = {0, 0, 0};
-                    mSampler.values(base, step, 1, &mBlockS[b]);
+                    const float step[3] = {0, 0, 0};
+                    if (needG)
+                        mSampler.valuesAndGradients(p.data(), step, 1, &mBlockS[b], &mBlockGx[b], &mBlockGy[b],
+                                                    &mBlockGz[b]);
+                    else
+                        mSampler.values(p.data(), step, 1, &mBlockS[b]);
                 } else {
-                    mBlockS[b] = mSampler.value(x, y, z);
+                    mBlockS[b] = mSampler.value(p[0], p[1], p[2]);
                     if (needG) {
                         float gv[3];
-                        mSampler.gradient(x, y, z, gv);
+                        mSampler.gradient(p[0], p[1], p[2], gv);
                         mBlockGx[b] = gv[0], mBlockGy[b] = gv[1], mBlockGz[b] = gv[2];
                     }
                 }
             }
         }
+    }
+
+    /// g = min(1, |∇s/G|) of every sample of the block (SPEC §2).
+    void gradientMagnitudes(int cells)
+    {
+#pragma omp simd
+        for (int b = 0; b < cells; ++b)
+            mBlockG[b] = std::min(1.0f, std::sqrt(mBlockGx[b] * mBlockGx[b] + mBlockGy[b] * mBlockGy[b] +
+                                                  mBlockGz[b] * mBlockGz[b]));
     }
 
     /// Copies lane l's column of the block into the ray's segment arrays.
@@ -306,18 +325,12 @@ private:
         mSeg.stepOverL = mDiagonal > 0 ? float(ray.stepWorld / mDiagonal) : 0.0f;
         mExponent = float(ray.stepWorld / mMinSpacing);
         for (int i = 0; i < n; ++i) mSeg.s[i] = mBlockS[i * kPacket + l];
-        if (mInputs & kNeedGradient) {
-            // The same expression as compositePacket's, so g has the same bits.
-            for (int i = 0; i < n; ++i) {
-                const int b = i * kPacket + l;
-                mSeg.g[i] = std::min(1.0f, std::sqrt(mBlockGx[b] * mBlockGx[b] + mBlockGy[b] * mBlockGy[b] +
-                                                     mBlockGz[b] * mBlockGz[b]));
-            }
-        }
+        if (mInputs & kNeedGradient)
+            for (int i = 0; i < n; ++i) mSeg.g[i] = mBlockG[i * kPacket + l];
         if (mInputs & kNeedPosition) {
             for (int i = 0; i < n; ++i) {
-                const auto p = ray.position(double(first + i));
-                mSeg.x[i] = float(p[0]), mSeg.y[i] = float(p[1]), mSeg.z[i] = float(p[2]);
+                const auto p = ray.floatPosition(first + i);
+                mSeg.x[i] = p[0], mSeg.y[i] = p[1], mSeg.z[i] = p[2];
             }
         }
         if (mInputs & kNeedDepth) {
@@ -329,13 +342,10 @@ private:
     void compositePacket(const int* lanes, const int64_t* firsts, const int* counts, int nl, int span)
     {
         const int cells = span * kPacket;
-        if (mInputs & kNeedGradient) {
-#pragma omp simd
-            for (int b = 0; b < cells; ++b)
-                mBlockG[b] = std::min(1.0f, std::sqrt(mBlockGx[b] * mBlockGx[b] + mBlockGy[b] * mBlockGy[b] +
-                                                      mBlockGz[b] * mBlockGz[b]));
-        }
-        classifyBlock(lanes, nl, cells);
+        // The grey ramp without shading or opacity correction is classified inside the
+        // compositing loop (no pass over the block); everything else beforehand.
+        const bool fused = mGrey && !mShade && !corrects(lanes, nl) && mSettings.compositing.mode != Mode::Mida;
+        if (!fused) classifyBlock(lanes, nl, cells);
         if (mSettings.compositing.mode == Mode::Mida) {
             for (int l = 0; l < nl; ++l) {
                 loadSegment(lanes[l], l, firsts[l], counts[l]);
@@ -356,10 +366,54 @@ private:
                     mBlockBeta[i * kPacket + l] = 1.0f - std::min(std::max(mSum[i], 0.0f), 1.0f);  // eq. 10
             }
         }
-        if (mGrey)
-            compositeLanes<1>(lanes, counts, nl, span, modulate);
+        // Branches on g stay outside the loop: a masked-off load of a block never written
+        // can cost a microcode assist per sample.
+        if (modulate)
+            compositeWith<true>(lanes, counts, nl, span, fused);
         else
-            compositeLanes<3>(lanes, counts, nl, span, modulate);
+            compositeWith<false>(lanes, counts, nl, span, fused);
+    }
+
+    template <bool Modulate>
+    void compositeWith(const int* lanes, const int* counts, int nl, int span, bool fused)
+    {
+        if (fused && (mInputs & kNeedGradient))
+            compositeLanes<1, Classify::GreyWithG, Modulate>(lanes, counts, nl, span);
+        else if (fused)
+            compositeLanes<1, Classify::Grey, Modulate>(lanes, counts, nl, span);
+        else if (mGrey)
+            compositeLanes<1, Classify::Block, Modulate>(lanes, counts, nl, span);
+        else
+            compositeLanes<3, Classify::Block, Modulate>(lanes, counts, nl, span);
+    }
+
+    /// Whether any lane's step differs from Δ0, so opacities need correcting (SPEC §3).
+    bool corrects(const int* lanes, int nl) const
+    {
+        for (int l = 0; l < nl; ++l)
+            if (exponentOf(lanes[l]) != 1.0f) return true;
+        return false;
+    }
+    float exponentOf(int r) const { return float(mRays[r]->stepWorld / mMinSpacing); }
+
+    /// The grey ramp's opacity of a sample (SPEC §3), written so that it vectorises:
+    /// the thresholds, then clamp(s · scale, 0, 1) as std::clamp rounds it.
+    struct GreyRamp {
+        float scale, ilo, ihi, glo, ghi;
+        float opacity(float s, float g) const
+        {
+            const bool pass = (s >= ilo) & (s <= ihi) & (g >= glo) & (g <= ghi);
+            float a = s * scale;
+            a = a < 0.0f ? 0.0f : a;
+            a = 1.0f < a ? 1.0f : a;
+            return pass ? a : 0.0f;
+        }
+    };
+    GreyRamp greyRamp() const
+    {
+        const TransferFunction& tf = mSettings.transfer;
+        return {float(tf.opacityScale), float(tf.intensityLo), float(tf.intensityHi), float(tf.gradientLo),
+                float(tf.gradientHi)};
     }
 
     /// Corrected opacity and premultiplied colour of every sample of the block (only
@@ -370,17 +424,15 @@ private:
         const TransferFunction& tf = mSettings.transfer;
         const bool needG = mInputs & kNeedGradient;
         if (mGrey) {
-            const float scale = float(tf.opacityScale);
-            const float ilo = float(tf.intensityLo), ihi = float(tf.intensityHi);
-            const float glo = float(tf.gradientLo), ghi = float(tf.gradientHi);
+            const GreyRamp ramp = greyRamp();
+            if (needG) {
 #pragma omp simd
-            for (int b = 0; b < cells; ++b) {
-                const float s = mBlockS[b];
-                const float g = needG ? mBlockG[b] : 0.0f;
-                const bool pass = s >= ilo && s <= ihi && g >= glo && g <= ghi;
-                mBlockA[b] = pass ? std::min(std::max(s * scale, 0.0f), 1.0f) : 0.0f;
-                mBlockC[0][b] = s;
+                for (int b = 0; b < cells; ++b) mBlockA[b] = ramp.opacity(mBlockS[b], mBlockG[b]);
+            } else {
+#pragma omp simd
+                for (int b = 0; b < cells; ++b) mBlockA[b] = ramp.opacity(mBlockS[b], 0.0f);
             }
+            std::copy(mBlockS, mBlockS + cells, mBlockC[0]);
         } else {
             for (int b = 0; b < cells; ++b) {
                 const float s = mBlockS[b];
@@ -392,13 +444,9 @@ private:
             }
         }
         // Opacity correction (Δ/Δ0 ≠ 1) and shading, per lane; skipped when neither applies.
-        bool corrects = false;
         float exponent[kPacket];
-        for (int l = 0; l < nl; ++l) {
-            exponent[l] = float(mRays[lanes[l]]->stepWorld / mMinSpacing);
-            corrects |= exponent[l] != 1.0f;
-        }
-        if (corrects || mShade) {
+        for (int l = 0; l < nl; ++l) exponent[l] = exponentOf(lanes[l]);
+        if (corrects(lanes, nl) || mShade) {
             for (int b = 0; b < cells; ++b) {
                 const int l = b % kPacket;
                 if (l >= nl) continue;
@@ -419,9 +467,13 @@ private:
         }
     }
 
+    /// Where compositeLanes takes α_src and c_src: the classified block, or the grey ramp
+    /// applied to s (and g) in the loop itself.
+    enum class Classify { Block, Grey, GreyWithG };
+
     /// dvr and ibatm (eq. 4) for the packet's rays in lock-step, C colour channels.
-    template <int C>
-    void compositeLanes(const int* lanes, const int* counts, int nl, int span, bool modulate)
+    template <int C, Classify From, bool Modulate>
+    void compositeLanes(const int* lanes, const int* counts, int nl, int span)
     {
         alignas(64) float c[3][kPacket], alpha[kPacket];
         alignas(64) int count[kPacket];
@@ -431,15 +483,25 @@ private:
             alpha[l] = st.alpha;
             count[l] = l < nl ? counts[l] : 0;
         }
+        const GreyRamp ramp = greyRamp();
         for (int i = 0; i < span; ++i) {
             const int row = i * kPacket;
 #pragma omp simd
             for (int l = 0; l < kPacket; ++l) {
                 const bool on = i < count[l];
-                const float a = modulate ? alpha[l] * mBlockBeta[row + l] : alpha[l];
+                const float a = Modulate ? alpha[l] * mBlockBeta[row + l] : alpha[l];
                 const float t = 1.0f - a;
-                for (int k = 0; k < C; ++k) c[k][l] = on ? c[k][l] + t * mBlockC[k][row + l] : c[k][l];
-                alpha[l] = on ? a + t * mBlockA[row + l] : alpha[l];
+                float aSrc, cSrc[C];
+                if constexpr (From != Classify::Block) {
+                    const float s = mBlockS[row + l];
+                    aSrc = ramp.opacity(s, From == Classify::GreyWithG ? mBlockG[row + l] : 0.0f);
+                    cSrc[0] = s * aSrc;
+                } else {
+                    aSrc = mBlockA[row + l];
+                    for (int k = 0; k < C; ++k) cSrc[k] = mBlockC[k][row + l];
+                }
+                for (int k = 0; k < C; ++k) c[k][l] = on ? c[k][l] + t * cSrc[k] : c[k][l];
+                alpha[l] = on ? a + t * aSrc : alpha[l];
             }
         }
         for (int l = 0; l < nl; ++l) {
@@ -514,20 +576,38 @@ private:
         }
     }
 
-    // --- mip, mgmp, minip, average, attenuated_mip -------------------------------------
+    // --- mip, mgmp, minip (in lock-step), average, attenuated_mip (per ray) -----------
+    /// mip and minip (block = s) and mgmp (block = g) for the packet in lock-step: the
+    /// running maximum (or minimum) of each lane's column.
+    void projectLanes(const float* block, const int* lanes, const int* counts, int nl, int span, bool max)
+    {
+        alignas(64) float best[kPacket];
+        alignas(64) int count[kPacket];
+        const bool g = block == mBlockG;
+        for (int l = 0; l < kPacket; ++l) {
+            const RayState& st = mRayState[lanes[l < nl ? l : 0]];
+            best[l] = g ? st.gMax : st.best;
+            count[l] = l < nl ? counts[l] : 0;
+        }
+        for (int i = 0; i < span; ++i) {
+            const float* row = block + i * kPacket;
+            if (max) {
+#pragma omp simd
+                for (int l = 0; l < kPacket; ++l) best[l] = i < count[l] && row[l] > best[l] ? row[l] : best[l];
+            } else {
+#pragma omp simd
+                for (int l = 0; l < kPacket; ++l) best[l] = i < count[l] && row[l] < best[l] ? row[l] : best[l];
+            }
+        }
+        for (int l = 0; l < nl; ++l) (g ? mRayState[lanes[l]].gMax : mRayState[lanes[l]].best) = best[l];
+    }
+
+
+    /// average and attenuated_mip, one ray's segment.
     void project(RayState& st, int n)
     {
         const Mode mode = mSettings.compositing.mode;
         switch (mode) {
-        case Mode::Mip:
-            for (int i = 0; i < n; ++i) st.best = mSeg.s[i] > st.best ? mSeg.s[i] : st.best;
-            break;
-        case Mode::Minip:
-            for (int i = 0; i < n; ++i) st.best = mSeg.s[i] < st.best ? mSeg.s[i] : st.best;
-            break;
-        case Mode::Mgmp:
-            for (int i = 0; i < n; ++i) st.gMax = std::max(st.gMax, mSeg.g[i]);
-            break;
         case Mode::Average:
             for (int i = 0; i < n; ++i) {
                 float rgb[3];

@@ -26,6 +26,10 @@ inline int threadCount(const RenderSettings& settings)
     return settings.threads > 0 ? settings.threads : tbb::info::default_concurrency();
 }
 
+/// The side of the square pixel block a packet of n rays covers.
+template <int n>
+inline constexpr int kPacketSide = n >= 16 ? 4 : n >= 4 ? 2 : 1;
+
 /// `makeKernel()` makes one kernel per tile; `kernel.renderPacket(rays, n, out)` (or
 /// `kernel.renderRay(ray, out[4])`) returns the samples it evaluated.
 template <class MakeKernel>
@@ -49,28 +53,31 @@ inline RenderResult renderTiles(const Camera& camera, const RenderSettings& sett
                 auto kernel = makeKernel();
                 int64_t nRays = 0, nNominal = 0, nEvaluated = 0;
                 auto pixel = [&](int x, int y) { return &result.image.pixels[(size_t(y) * size_t(w) + size_t(x)) * 4]; };
-                for (int y = r.rows().begin(); y < r.rows().end(); ++y) {
-                    if constexpr (requires { kernel.renderPacket(nullptr, 0, nullptr); }) {
-                        // Adjacent pixels of a row march together (render_kernel.h).
-                        constexpr int kPacket = decltype(kernel)::kPacket;
-                        for (int x0 = r.cols().begin(); x0 < r.cols().end(); x0 += kPacket) {
-                            const int n = std::min(kPacket, r.cols().end() - x0);
+                if constexpr (requires { kernel.renderPacket(nullptr, 0, nullptr); }) {
+                    // Square blocks of pixels march together (render_kernel.h): their rays
+                    // stay closer in the volume than a row's, so the gathers hit cache.
+                    constexpr int kPacket = decltype(kernel)::kPacket;
+                    constexpr int kSide = kPacketSide<kPacket>;
+                    for (int y0 = r.rows().begin(); y0 < r.rows().end(); y0 += kSide)
+                        for (int x0 = r.cols().begin(); x0 < r.cols().end(); x0 += kSide) {
                             RaySamples packet[kPacket];
                             float* out[kPacket];
-                            for (int k = 0; k < n; ++k) {
-                                packet[k] = camera.ray(x0 + k, y);
-                                out[k] = pixel(x0 + k, y);
-                                if (packet[k].count > 0) ++nRays, nNominal += packet[k].count;
-                            }
+                            int n = 0;
+                            for (int y = y0; y < std::min(y0 + kSide, r.rows().end()); ++y)
+                                for (int x = x0; x < std::min(x0 + kSide, r.cols().end()); ++x, ++n) {
+                                    packet[n] = camera.ray(x, y);
+                                    out[n] = pixel(x, y);
+                                    if (packet[n].count > 0) ++nRays, nNominal += packet[n].count;
+                                }
                             nEvaluated += kernel.renderPacket(packet, n, out);
                         }
-                    } else {
+                } else {
+                    for (int y = r.rows().begin(); y < r.rows().end(); ++y)
                         for (int x = r.cols().begin(); x < r.cols().end(); ++x) {
                             const RaySamples ray = camera.ray(x, y);
                             nEvaluated += kernel.renderRay(ray, pixel(x, y));
                             if (ray.count > 0) ++nRays, nNominal += ray.count;
                         }
-                    }
                 }
                 rays.local() += nRays;
                 nominal.local() += nNominal;

@@ -57,3 +57,6 @@ if(IBATM_SYSTEM_PYTHON AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/reference/check_ag
             --ibatm $<TARGET_FILE:ibatm> --work ${CMAKE_CURRENT_BINARY_DIR}/reference_work)
   set_tests_properties(reference.spec_numpy_axis PROPERTIES LABELS reference TIMEOUT 900)
 endif()
+
+# The lane-sampler test compares paths bit for bit: build it as renderer.cpp is built.
+set_source_files_properties(unit/dense_sampler_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -1,0 +1,183 @@
+/// @file dense_sampler_avx512.h
+/// @brief AVX-512 trilinear sampling of 16 lanes, two x-neighbours per gathered element.
+///
+/// The portable lane loop (DenseSampler::valuesAcrossPortable) compiles to eight
+/// 16-wide gathers per sample row. Gathers cost by the element on this class of CPU,
+/// so here each of the four corner pairs {v[b], v[b + 1]} is fetched as one 64-bit
+/// element: eight 8-wide gathers instead (1.4× in a micro-benchmark). Both functions
+/// prefetch the voxels a few samples ahead, which took the peers' view from 114 to
+/// 73 ms on one core (results/bench/README.md). The arithmetic is the portable path's,
+/// operation for operation (no FMA), so both give the same bits
+/// (tests/unit/dense_sampler_test.cpp).
+#pragma once
+
+#if defined(__AVX512F__)
+
+#include <immintrin.h>
+
+#include <cstdint>
+#include <initializer_list>
+
+namespace ibatm::avx512 {
+
+/// What the lane loop needs of a DenseSampler with an x stride of 1.
+struct LaneGrid {
+    const float* values;
+    float max[3];
+    int32_t cellMax[3];
+    int32_t strideY, strideZ;
+};
+
+/// The 16 lanes' positions (DenseSampler::Lanes), in registers.
+struct Lanes16 {
+    __m512 bx, by, bz, dx, dy, dz;
+    __m512i k;
+};
+
+/// A row of 16 samples located: lower-corner voxel offsets and fractions.
+struct Cells16 {
+    __m512i b;
+    __m512 fx, fy, fz;
+};
+
+/// Sample i of every lane, clamped to the box: the portable DenseSampler::locate.
+inline Cells16 locate16(const LaneGrid& g, const Lanes16& l, int i)
+{
+    const __m512 u = _mm512_cvtepi32_ps(_mm512_add_epi32(l.k, _mm512_set1_epi32(i)));
+    auto axis = [&](__m512 b, __m512 d, int a, __m512i& cell) {
+        const __m512 p = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(b, _mm512_mul_ps(u, d)), _mm512_setzero_ps()),
+                                       _mm512_set1_ps(g.max[a]));
+        cell = _mm512_min_epi32(_mm512_cvttps_epi32(p), _mm512_set1_epi32(g.cellMax[a]));
+        return _mm512_sub_ps(p, _mm512_cvtepi32_ps(cell));
+    };
+    Cells16 c;
+    __m512i ix, iy, iz;
+    c.fx = axis(l.bx, l.dx, 0, ix);
+    c.fy = axis(l.by, l.dy, 1, iy);
+    c.fz = axis(l.bz, l.dz, 2, iz);
+    c.b = _mm512_add_epi32(ix, _mm512_add_epi32(_mm512_mullo_epi32(iy, _mm512_set1_epi32(g.strideY)),
+                                                _mm512_mullo_epi32(iz, _mm512_set1_epi32(g.strideZ))));
+    return c;
+}
+
+inline Lanes16 loadLanes(const float* bx, const float* by, const float* bz, const float* dx, const float* dy,
+                         const float* dz, const int32_t* k)
+{
+    return {_mm512_loadu_ps(bx), _mm512_loadu_ps(by), _mm512_loadu_ps(bz), _mm512_loadu_ps(dx),
+            _mm512_loadu_ps(dy), _mm512_loadu_ps(dz), _mm512_loadu_si512(k)};
+}
+
+/// Samples ahead on the rays whose voxels are prefetched: rays cross the volume
+/// diagonally, which the hardware prefetchers do not follow (8 measured best).
+inline constexpr int kPrefetchAhead = 8;
+
+/// Prefetches the four corner rows (y, z, y + 1, z + 1) of the packet's corner lanes
+/// at sample i + kPrefetchAhead; `voxel` is the byte size of one voxel's record.
+inline void prefetchAhead(const LaneGrid& g, const Lanes16& l, int i, const void* base, int64_t voxel)
+{
+    alignas(64) int32_t ahead[16];
+    _mm512_store_si512(ahead, locate16(g, l, i + kPrefetchAhead).b);
+    const int64_t sy = voxel * g.strideY, sz = voxel * g.strideZ;
+    for (int j : {0, 3, 12, 15}) {  // the corners of the 4 × 4 pixel block
+        const char* p = static_cast<const char*>(base) + voxel * int64_t(ahead[j]);
+        _mm_prefetch(p, _MM_HINT_T0);
+        _mm_prefetch(p + sy, _MM_HINT_T0);
+        _mm_prefetch(p + sz, _MM_HINT_T0);
+        _mm_prefetch(p + sy + sz, _MM_HINT_T0);
+    }
+}
+
+/// wa·a + wb·c, multiplied and added separately (the portable path's rounding).
+inline __m512 lerp(__m512 wa, __m512 a, __m512 wb, __m512 c)
+{
+    return _mm512_add_ps(_mm512_mul_ps(wa, a), _mm512_mul_ps(wb, c));
+}
+
+/// out[i·16 + r] = s at lane r's sample i, i < n.
+inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* out)
+{
+    const __m512 one = _mm512_set1_ps(1.0f);
+    const __m512i sY = _mm512_set1_epi32(g.strideY), sZ = _mm512_set1_epi32(g.strideZ);
+    const __m512i even = _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
+    const __m512i odd = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
+    // {v[b], v[b + 1]} of every lane, split into the x-low and x-high corners.
+    auto pairs = [&](__m512i at, __m512& lo, __m512& hi) {
+        const __m512 p0 = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_castsi512_si256(at), g.values, 4));
+        const __m512 p1 = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_extracti64x4_epi64(at, 1), g.values, 4));
+        lo = _mm512_permutex2var_ps(p0, even, p1);
+        hi = _mm512_permutex2var_ps(p0, odd, p1);
+    };
+    for (int i = 0; i < n; ++i) {
+        prefetchAhead(g, l, i, g.values, sizeof(float));
+        const Cells16 c = locate16(g, l, i);
+        __m512 v00, w00, v10, w10, v01, w01, v11, w11;  // v: x-low, w: x-high; yz suffix
+        pairs(c.b, v00, w00);
+        pairs(_mm512_add_epi32(c.b, sY), v10, w10);
+        pairs(_mm512_add_epi32(c.b, sZ), v01, w01);
+        pairs(_mm512_add_epi32(c.b, _mm512_add_epi32(sZ, sY)), v11, w11);
+        const __m512 gx = _mm512_sub_ps(one, c.fx), gy = _mm512_sub_ps(one, c.fy), gz = _mm512_sub_ps(one, c.fz);
+        const __m512 a0 = lerp(gy, v00, c.fy, v10), a1 = lerp(gy, v01, c.fy, v11);
+        const __m512 b0 = lerp(gy, w00, c.fy, w10), b1 = lerp(gy, w01, c.fy, w11);
+        const __m512 xa = lerp(gz, a0, c.fz, a1), xb = lerp(gz, b0, c.fz, b1);
+        _mm512_storeu_ps(out + i * 16, lerp(gx, xa, c.fx, xb));
+    }
+}
+
+/// s and ∇s/G at every lane's samples i < n from the packed {s, ∇s/G} layout, each
+/// into its [i·16 + r] block. Per lane, the four 32-byte corner pairs are loaded as two
+/// 64-byte rows (z0 | z1) and interpolated in y, z and x as interpolatePacked does.
+inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, const Lanes16& l, int n, float* s,
+                                       float* gx, float* gy, float* gz)
+{
+    const __m512 one = _mm512_set1_ps(1.0f);
+    const int64_t sy = 4 * int64_t(g.strideY), sz = 4 * int64_t(g.strideZ);
+    alignas(64) int32_t b[16];
+    alignas(64) float wx[16], wy[16], wz[16];
+    alignas(64) float r[16 * 4];  // lane j's {s, ∇s/G} at r[4j..4j + 4)
+    auto row = [](const float* p0, const float* p1) {
+        return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(_mm256_loadu_ps(p0))),
+                                  _mm256_castps_pd(_mm256_loadu_ps(p1)), 1);
+    };
+    // Lane j's channel c sits at 4j + c; split the four rows of r into channels.
+    const __m512i lo = _mm512_set_epi32(29, 25, 21, 17, 13, 9, 5, 1, 28, 24, 20, 16, 12, 8, 4, 0);
+    const __m512i hi = _mm512_set_epi32(31, 27, 23, 19, 15, 11, 7, 3, 30, 26, 22, 18, 14, 10, 6, 2);
+    const __m512i first = _mm512_set_epi32(23, 22, 21, 20, 19, 18, 17, 16, 7, 6, 5, 4, 3, 2, 1, 0);
+    const __m512i second = _mm512_set_epi32(31, 30, 29, 28, 27, 26, 25, 24, 15, 14, 13, 12, 11, 10, 9, 8);
+    for (int i = 0; i < n; ++i) {
+        prefetchAhead(g, l, i, packed, 4 * sizeof(float));
+        const Cells16 c = locate16(g, l, i);
+        _mm512_store_si512(b, c.b);
+        _mm512_store_ps(wx, c.fx);
+        _mm512_store_ps(wy, c.fy);
+        _mm512_store_ps(wz, c.fz);
+        for (int j = 0; j < 16; ++j) {
+            const float* p = packed + 4 * int64_t(b[j]);
+            const __m512 y0 = _mm512_castpd_ps(row(p, p + sz)), y1 = _mm512_castpd_ps(row(p + sy, p + sz + sy));
+            const __m512 fy = _mm512_set1_ps(wy[j]);
+            const __m512 y = lerp(_mm512_sub_ps(one, fy), y0, fy, y1);  // {z0 | z1} rows
+            const __m256 fz = _mm256_set1_ps(wz[j]);
+            const __m256 z0 = _mm512_castps512_ps256(y);
+            const __m256 z1 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(y), 1));
+            const __m256 yz = _mm256_add_ps(_mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), fz), z0),
+                                            _mm256_mul_ps(fz, z1));
+            const __m128 fx = _mm_set1_ps(wx[j]);
+            const __m128 x = _mm_add_ps(_mm_mul_ps(_mm_sub_ps(_mm_set1_ps(1.0f), fx), _mm256_castps256_ps128(yz)),
+                                        _mm_mul_ps(fx, _mm256_extractf128_ps(yz, 1)));
+            _mm_store_ps(r + 4 * j, x);
+        }
+        const __m512 r0 = _mm512_load_ps(r), r1 = _mm512_load_ps(r + 16), r2 = _mm512_load_ps(r + 32),
+                     r3 = _mm512_load_ps(r + 48);
+        // {s | gx} and {gy | gz} of lanes 0–7, then of lanes 8–15.
+        const __m512 sg0 = _mm512_permutex2var_ps(r0, lo, r1), yz0 = _mm512_permutex2var_ps(r0, hi, r1);
+        const __m512 sg1 = _mm512_permutex2var_ps(r2, lo, r3), yz1 = _mm512_permutex2var_ps(r2, hi, r3);
+        const int k = i * 16;
+        _mm512_storeu_ps(s + k, _mm512_permutex2var_ps(sg0, first, sg1));
+        _mm512_storeu_ps(gx + k, _mm512_permutex2var_ps(sg0, second, sg1));
+        _mm512_storeu_ps(gy + k, _mm512_permutex2var_ps(yz0, first, yz1));
+        _mm512_storeu_ps(gz + k, _mm512_permutex2var_ps(yz0, second, yz1));
+    }
+}
+
+}  // namespace ibatm::avx512
+
+#endif
