@@ -35,24 +35,30 @@ std::array<int64_t, 3> cellCounts(const std::array<int64_t, 3>& dims)
 
 void MacroGrid::finish(std::vector<Range>& raw)
 {
-    const auto& fine = mCells[0];
-    auto& coarse = mCells[1];
-    for (int a = 0; a < 3; ++a) coarse[a] = (fine[a] + kCoarse - 1) / kCoarse;
-    std::vector<Range> up(size_t(coarse[0] * coarse[1] * coarse[2]), emptyRange());
-    mGlobal = emptyRange();
-    for (int64_t z = 0; z < fine[2]; ++z)
-        for (int64_t y = 0; y < fine[1]; ++y)
-            for (int64_t x = 0; x < fine[0]; ++x) {
-                const Range& r = raw[size_t(x + fine[0] * (y + fine[1] * z))];
-                Range& u = up[size_t(x / kCoarse + coarse[0] * (y / kCoarse + coarse[1] * (z / kCoarse)))];
-                for (Range* t : {&u, &mGlobal}) {
-                    t->sMin = std::min(t->sMin, r.sMin);
-                    t->sMax = std::max(t->sMax, r.sMax);
-                    t->gMax = std::max(t->gMax, r.gMax);
-                }
-            }
     mRanges[0] = std::move(raw);
-    mRanges[1] = std::move(up);
+    for (int level = 1; level < kLevels; ++level) {
+        const auto& below = mCells[size_t(level - 1)];
+        auto& cells = mCells[size_t(level)];
+        for (int a = 0; a < 3; ++a) cells[a] = (below[a] + 1) / 2;
+        std::vector<Range> up(size_t(cells[0] * cells[1] * cells[2]), emptyRange());
+        const std::vector<Range>& from = mRanges[size_t(level - 1)];
+        for (int64_t z = 0; z < below[2]; ++z)
+            for (int64_t y = 0; y < below[1]; ++y)
+                for (int64_t x = 0; x < below[0]; ++x) {
+                    const Range& r = from[size_t(x + below[0] * (y + below[1] * z))];
+                    Range& u = up[size_t(x / 2 + cells[0] * (y / 2 + cells[1] * (z / 2)))];
+                    u.sMin = std::min(u.sMin, r.sMin);
+                    u.sMax = std::max(u.sMax, r.sMax);
+                    u.gMax = std::max(u.gMax, r.gMax);
+                }
+        mRanges[size_t(level)] = std::move(up);
+    }
+    mGlobal = emptyRange();
+    for (const Range& r : mRanges[kLevels - 1]) {
+        mGlobal.sMin = std::min(mGlobal.sMin, r.sMin);
+        mGlobal.sMax = std::max(mGlobal.sMax, r.sMax);
+        mGlobal.gMax = std::max(mGlobal.gMax, r.gMax);
+    }
 }
 
 MacroGrid::Range MacroGrid::widened(Range r)

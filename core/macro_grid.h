@@ -22,7 +22,7 @@ class VdbField;
 class MacroGrid {
 public:
     static constexpr int kCell = 8;    ///< voxels per fine cell side
-    static constexpr int kCoarse = 8;  ///< fine cells per coarse cell side (64 voxels)
+    static constexpr int kLevels = 4;  ///< cells of 8, 16, 32 and 64 voxels
 
     struct Range {
         float sMin = 0, sMax = 0;
@@ -32,15 +32,15 @@ public:
     explicit MacroGrid(const DenseField& field);
     explicit MacroGrid(const VdbField& field);
 
-    /// Level 0: fine cells of kCell voxels; level 1: coarse cells of kCoarse fine cells,
-    /// the union of their ranges, so a ray crosses wide empty space in a few steps.
-    const std::array<int64_t, 3>& cells(int level) const { return mCells[level]; }
+    /// Level 0: fine cells of kCell voxels; each level above: cells twice as wide, the
+    /// union of the 2³ cells below, so a ray crosses wide empty space in a few steps.
+    const std::array<int64_t, 3>& cells(int level) const { return mCells[size_t(level)]; }
     /// Voxels per cell side at a level.
-    static constexpr int cellSize(int level) { return level == 0 ? kCell : kCell * kCoarse; }
+    static constexpr int cellSize(int level) { return kCell << level; }
     const Range& range(int level, int64_t cx, int64_t cy, int64_t cz) const
     {
-        const auto& c = mCells[level];
-        return mRanges[level][size_t(cx + c[0] * (cy + c[1] * cz))];
+        const auto& c = mCells[size_t(level)];
+        return mRanges[size_t(level)][size_t(cx + c[0] * (cy + c[1] * cz))];
     }
     /// Ranges over the whole volume.
     const Range& global() const { return mGlobal; }
@@ -49,11 +49,11 @@ public:
     static Range widened(Range r);
 
 private:
-    /// Takes the fine cells' ranges, builds the coarse level and the global range.
+    /// Takes the fine cells' ranges, builds the levels above and the global range.
     void finish(std::vector<Range>& raw);
 
-    std::array<std::array<int64_t, 3>, 2> mCells{};
-    std::array<std::vector<Range>, 2> mRanges;
+    std::array<std::array<int64_t, 3>, kLevels> mCells{};
+    std::array<std::vector<Range>, kLevels> mRanges;
     Range mGlobal;
 };
 

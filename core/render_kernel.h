@@ -15,6 +15,7 @@
 #include "core/dense_sampler.h"
 #include "core/macro_grid.h"
 #include "core/render_settings.h"
+#include "core/transparent_cells.h"
 
 #include <algorithm>
 #include <array>
@@ -35,10 +36,11 @@ public:
     static constexpr int kPacket = DenseSampler::Lanes::kMax;
 
     /// @param macro  min–max cells for empty-space skipping; null renders every sample.
+    /// @param transparent  optional, for dvr and ibatm: which cells could be skipped at all.
     RayKernel(const RenderSettings& settings, const Sampler& sampler, const VolumeGeometry& geom,
-              const MacroGrid* macro)
+              const MacroGrid* macro, const TransparentCells* transparent = nullptr)
         : mSettings(settings), mSampler(sampler), mInputs(requiredInputs(settings))
-        , mMacro(settings.skipping ? macro : nullptr)
+        , mMacro(settings.skipping ? macro : nullptr), mTransparent(transparent)
     {
         mMinSpacing = geom.minSpacing();
         mDiagonal = geom.diagonal();
@@ -77,6 +79,8 @@ public:
         for (int r = 0; r < n; ++r) {
             mRays[r] = &rays[r];
             mRayState[r] = RayState{};
+            for (int a = 0; a < 3; ++a)
+                mRayState[r].perStep[a] = rays[r].stepIndex[a] != 0.0 ? 1.0 / rays[r].stepIndex[a] : 0.0;
             if (mSettings.compositing.mode == Mode::Minip) mRayState[r].best = 2.0f;  // above any s
             for (size_t m = 0; m < mMeasures.size(); ++m) mStates[m * kPacket + size_t(r)] = MeasureState{};
         }
@@ -88,7 +92,8 @@ public:
             int counts[kPacket];
             for (int r = 0; r < n; ++r) {
                 RayState& st = mRayState[r];
-                if (!st.done && mMacro) skipEmpty(r);
+                if (!st.done && mMacro && (!mTransparent || mTransparent->at(rays[r].floatPosition(st.next))))
+                    skipEmpty(r);
                 if (st.done || st.next >= rays[r].count) continue;
                 firsts[nl] = st.next;
                 counts[nl] = int(std::min<int64_t>(Segment::kCapacity, rays[r].count - st.next));
@@ -126,6 +131,16 @@ public:
     }
 
 private:
+    /// A ray's walk through the fine macro cells (Amanatides & Woo), in sample units:
+    /// the ray leaves the cell along axis a at (continuous) sample index exit[a]. A last
+    /// sample a rounding past a face is harmless: cell ranges include a one-voxel apron.
+    struct Dda {
+        int64_t cell[3] = {0, 0, 0};
+        int dir[3] = {1, 1, 1};
+        double exit[3] = {0, 0, 0}, delta[3] = {0, 0, 0};
+        int64_t last = -1;  // the ray's last sample in the cell; -1: not started
+    };
+
     /// What a ray carries from one segment to the next.
     struct RayState {
         bool done = false;
@@ -138,6 +153,10 @@ private:
         double sum[3] = {0, 0, 0};           // average
         double attenuationSum = 0;           // attenuated_mip: Δ_vox·Σ_{j<i} s_j
         float sUpper = -1, gUpper = -1;      // bounds on the rest of the ray (saturated())
+        double perStep[3] = {0, 0, 0};       // 1 / stepIndex (0 along an axis it does not move)
+        int64_t failedTo[MacroGrid::kLevels] = {-1, -1, -1, -1};  // per level: the last sample of
+                                                                  // the cell that could not be crossed
+        Dda dda;
     };
 
     // --- empty-space skipping (MODEL.md §8) ---------------------------------------
@@ -148,39 +167,98 @@ private:
         RayState& st = mRayState[r];
         const RaySamples& ray = *mRays[r];
         while (st.next < ray.count) {
-            // A coarse cell first (wide empty space), then the fine cell inside it.
+            // The widest cell first (wide empty space), each level's cells tried once as
+            // the ray enters them; then fine cells, walked by a 3D DDA.
             bool crossed = false;
-            for (int level = 1; level >= 0 && !crossed; --level) {
+            for (int level = MacroGrid::kLevels - 1; level > 0 && !crossed; --level) {
+                if (st.next <= st.failedTo[level]) continue;
                 int64_t cell[3];
-                const int64_t last = cellOf(ray, st.next, level, cell);
-                const MacroGrid::Range range = MacroGrid::widened(mMacro->range(level, cell[0], cell[1], cell[2]));
-                SkipSpan span;
-                span.first = st.next;
-                span.count = last - st.next + 1;
-                span.sMin = range.sMin, span.sMax = range.sMax, span.gMax = range.gMax;
-                span.alphaZero = st.alpha == 0.0f;
-                if (cross(r, span)) {
-                    st.next = last + 1;
-                    crossed = true;
-                }
+                const int64_t last = cellOf(r, st.next, level, cell);
+                crossed = tryCross(r, mMacro->range(level, cell[0], cell[1], cell[2]), last);
+                if (!crossed) st.failedTo[level] = last;
             }
-            if (!crossed) return;
+            if (crossed) continue;
+            Dda& d = st.dda;
+            if (d.last < 0) startDda(r);
+            while (d.last < st.next) stepDda(r);
+            if (!tryCross(r, mMacro->range(0, d.cell[0], d.cell[1], d.cell[2]), d.last)) return;
         }
     }
 
-    /// The macro cell (at a level) of sample k of the ray, and the ray's last sample in it.
-    int64_t cellOf(const RaySamples& ray, int64_t k, int level, int64_t cell[3]) const
+    /// Crosses samples next … last of ray r in closed form when its mode and measures can.
+    bool tryCross(int r, const MacroGrid::Range& cellRange, int64_t last)
     {
-        const double kCell = MacroGrid::cellSize(level);
+        RayState& st = mRayState[r];
+        const MacroGrid::Range range = MacroGrid::widened(cellRange);
+        SkipSpan span;
+        span.first = st.next;
+        span.count = last - st.next + 1;
+        span.sMin = range.sMin, span.sMax = range.sMax, span.gMax = range.gMax;
+        span.alphaZero = st.alpha == 0.0f;
+        if (!cross(r, span)) return false;
+        st.next = last + 1;
+        return true;
+    }
+
+    /// The fine cell of ray r's next sample, and where the ray leaves it along each axis.
+    void startDda(int r)
+    {
+        RayState& st = mRayState[r];
+        const RaySamples& ray = *mRays[r];
+        Dda& d = st.dda;
+        constexpr double kCell = MacroGrid::kCell;
+        const double u = double(st.next) + ray.offset;
+        for (int a = 0; a < 3; ++a) {
+            const double step = ray.stepIndex[a];
+            d.cell[a] = std::clamp<int64_t>(int64_t(std::floor((ray.p0[a] + u * step) / kCell)), 0,
+                                            mMacro->cells(0)[a] - 1);
+            d.dir[a] = step > 0 ? 1 : -1;
+            if (step == 0.0) {
+                d.exit[a] = d.delta[a] = std::numeric_limits<double>::infinity();
+                continue;
+            }
+            const double face = double(step > 0 ? d.cell[a] + 1 : d.cell[a]) * kCell;
+            d.exit[a] = (face - ray.p0[a]) * st.perStep[a] - ray.offset;
+            d.delta[a] = kCell * std::abs(st.perStep[a]);
+        }
+        d.last = std::max(lastIn(r), st.next);
+    }
+
+    /// Moves the DDA of ray r into the next fine cell along the ray.
+    void stepDda(int r)
+    {
+        Dda& d = mRayState[r].dda;
+        const int a = d.exit[0] <= d.exit[1] ? (d.exit[0] <= d.exit[2] ? 0 : 2) : (d.exit[1] <= d.exit[2] ? 1 : 2);
+        d.cell[a] = std::clamp<int64_t>(d.cell[a] + d.dir[a], 0, mMacro->cells(0)[a] - 1);
+        d.exit[a] += d.delta[a];
+        d.last = lastIn(r);
+    }
+
+    /// The ray's last sample before it leaves the DDA's cell.
+    int64_t lastIn(int r) const
+    {
+        const Dda& d = mRayState[r].dda;
+        const double exit = std::min({d.exit[0], d.exit[1], d.exit[2]});
+        const int64_t end = mRays[r]->count - 1;
+        return exit >= double(end) ? end : int64_t(std::floor(exit));
+    }
+
+    /// The macro cell (at a level) of sample k of ray r, and the ray's last sample in it.
+    /// A last sample a rounding past the cell's face is harmless: the cells' ranges
+    /// include a one-voxel apron.
+    int64_t cellOf(int r, int64_t k, int level, int64_t cell[3]) const
+    {
+        const RaySamples& ray = *mRays[r];
+        const double kCell = MacroGrid::cellSize(level), perCell = 1.0 / kCell;  // powers of 2: exact
         const double u = double(k) + ray.offset;
         int64_t last = ray.count - 1;
         for (int a = 0; a < 3; ++a) {
             const double p = ray.p0[a] + u * ray.stepIndex[a];
-            cell[a] = std::clamp<int64_t>(int64_t(std::floor(p / kCell)), 0, mMacro->cells(level)[a] - 1);
+            cell[a] = std::clamp<int64_t>(int64_t(std::floor(p * perCell)), 0, mMacro->cells(level)[a] - 1);
             const double step = ray.stepIndex[a];
             if (step == 0.0) continue;
-            const double face = step > 0 ? double(cell[a] + 1) * kCell : double(cell[a]) * kCell;
-            last = std::min(last, int64_t(std::floor((face - ray.p0[a]) / step - ray.offset)));
+            const double face = double(step > 0 ? cell[a] + 1 : cell[a]) * kCell;
+            last = std::min(last, int64_t(std::floor((face - ray.p0[a]) * mRayState[r].perStep[a] - ray.offset)));
         }
         return std::max(last, k);
     }
@@ -227,10 +305,7 @@ private:
     /// Whether every sample in the span is classified with opacity 0 (SPEC §3).
     bool transparent(const SkipSpan& span) const
     {
-        const TransferFunction& tf = mSettings.transfer;
-        if (span.sMax < float(tf.intensityLo) || span.sMin > float(tf.intensityHi)) return true;
-        if (tf.cutsGradient() && span.gMax < float(tf.gradientLo)) return true;
-        return tf.maxOpacity(span.sMin, span.sMax) == 0.0;
+        return transparentRange(mSettings.transfer, span.sMin, span.sMax, span.gMax);
     }
 
     /// Early termination is exact for ray r once no measure can produce a δ again: the
@@ -245,7 +320,7 @@ private:
             st.sUpper = st.gUpper = 0.0f;
             for (int64_t k = st.next; k < ray.count;) {
                 int64_t cell[3];
-                const int64_t last = cellOf(ray, k, 0, cell);  // fine cells: the tightest bounds
+                const int64_t last = cellOf(r, k, 0, cell);  // fine cells: the tightest bounds
                 const MacroGrid::Range& range = mMacro->range(0, cell[0], cell[1], cell[2]);
                 st.sUpper = std::max(st.sUpper, range.sMax);
                 st.gUpper = std::max(st.gUpper, std::min(range.gMax, 1.0f));  // g is clamped to 1
@@ -677,6 +752,7 @@ private:
     std::vector<MeasureState> mStates;  // [measure · kPacket + ray]
     bool mComposites = true, mShade = false, mGrey = true, mTerminate = false, mTerminateSaturated = false;
     const MacroGrid* mMacro = nullptr;
+    const TransparentCells* mTransparent = nullptr;
     std::vector<MeasureState> mTrial;    // measure states while a skip is tried
     float mMaxColour = 1;
 

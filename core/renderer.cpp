@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <optional>
 
 namespace ibatm {
 
@@ -44,14 +45,20 @@ RenderResult renderFast(const Volume& volume, const RenderSettings& settings)
 {
     const auto camera = makeCamera(settings.camera, settings.sampling, volume.geometry());
     const VolumeGeometry& geom = volume.geometry();
+    const Mode mode = settings.compositing.mode;
+    std::optional<TransparentCells> transparent;
+    if (settings.skipping && volume.macro && (mode == Mode::Dvr || mode == Mode::Ibatm))
+        transparent.emplace(*volume.macro, settings.transfer);
+    const TransparentCells* cells = transparent ? &*transparent : nullptr;
     if (volume.dense) {
         const DenseSampler sampler(*volume.dense);
-        return renderTiles(*camera, settings,
-                           [&] { return RayKernel<DenseSampler>(settings, sampler, geom, volume.macro.get()); });
+        return renderTiles(*camera, settings, [&] {
+            return RayKernel<DenseSampler>(settings, sampler, geom, volume.macro.get(), cells);
+        });
     }
     return renderTiles(*camera, settings, [&] {
         // One VDB sampler (with its own value accessors) per tile, hence per thread.
-        return RayKernel<VdbField::Sampler>(settings, volume.vdb->sampler(), geom, volume.macro.get());
+        return RayKernel<VdbField::Sampler>(settings, volume.vdb->sampler(), geom, volume.macro.get(), cells);
     });
 }
 
