@@ -22,7 +22,7 @@ class VdbField;
 class MacroGrid {
 public:
     static constexpr int kCell = 8;    ///< voxels per fine cell side
-    static constexpr int kLevels = 4;  ///< cells of 8, 16, 32 and 64 voxels
+    static constexpr int kLevels = 3;  ///< cells of 8, 16 and 32 voxels
 
     struct Range {
         float sMin = 0, sMax = 0;

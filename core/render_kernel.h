@@ -154,7 +154,7 @@ private:
         double attenuationSum = 0;           // attenuated_mip: Δ_vox·Σ_{j<i} s_j
         float sUpper = -1, gUpper = -1;      // bounds on the rest of the ray (saturated())
         double perStep[3] = {0, 0, 0};       // 1 / stepIndex (0 along an axis it does not move)
-        int64_t failedTo[MacroGrid::kLevels] = {-1, -1, -1, -1};  // per level: the last sample of
+        int64_t failedTo[MacroGrid::kLevels] = {-1, -1, -1};  // per level: the last sample of
                                                                   // the cell that could not be crossed
         Dda dda;
     };
