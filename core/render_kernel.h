@@ -70,6 +70,10 @@ public:
         // With measures, termination also needs every measure saturated: no sample left
         // on the ray (s and g bounded by the volume's maxima) can raise a δ above 0.
         mTerminateSaturated = settings.skipping && mode == Mode::Ibatm && !mMeasures.empty() && mMacro;
+        mClipToOpaque = mTransparent && mMacro && (mode == Mode::Dvr || (mode == Mode::Ibatm && mMeasures.empty()));
+        mClipToNonZero = mTransparent && mMacro && (mode == Mode::Mip || mode == Mode::Minip);
+        // dvr and ibatm skip only transparent cells: a ray in another does not walk.
+        mWalkTransparentOnly = mTransparent && (mode == Mode::Dvr || mode == Mode::Ibatm);
     }
 
     /// Renders rays[0..n) (n ≤ kPacket) into out[r][0..4) (RGBA); returns the samples
@@ -82,6 +86,16 @@ public:
             for (int a = 0; a < 3; ++a)
                 mRayState[r].perStep[a] = rays[r].stepIndex[a] != 0.0 ? 1.0 / rays[r].stepIndex[a] : 0.0;
             if (mSettings.compositing.mode == Mode::Minip) mRayState[r].best = 2.0f;  // above any s
+            RayState& st = mRayState[r];
+            st.end = rays[r].count;
+            // dvr changes nothing over transparent samples, mip and minip only fold in a
+            // 0 over samples that are all 0: start and end in the box of the cells that matter.
+            if (mClipToOpaque) mTransparent->clip(rays[r], TransparentCells::Keep::Opaque, st.next, st.end);
+            if (mClipToNonZero) {
+                mTransparent->clip(rays[r], TransparentCells::Keep::NonZero, st.next, st.end);
+                if (st.next > 0 || st.end < rays[r].count)
+                    st.best = mSettings.compositing.mode == Mode::Mip ? std::max(st.best, 0.0f) : std::min(st.best, 0.0f);
+            }
             for (size_t m = 0; m < mMeasures.size(); ++m) mStates[m * kPacket + size_t(r)] = MeasureState{};
         }
         int64_t evaluated = 0;
@@ -92,11 +106,11 @@ public:
             int counts[kPacket];
             for (int r = 0; r < n; ++r) {
                 RayState& st = mRayState[r];
-                if (!st.done && mMacro && (!mTransparent || mTransparent->at(rays[r].floatPosition(st.next))))
+                if (!st.done && mMacro && (!mWalkTransparentOnly || mTransparent->at(rays[r].floatPosition(st.next))))
                     skipEmpty(r);
-                if (st.done || st.next >= rays[r].count) continue;
+                if (st.done || st.next >= st.end) continue;
                 firsts[nl] = st.next;
-                counts[nl] = int(std::min<int64_t>(Segment::kCapacity, rays[r].count - st.next));
+                counts[nl] = int(std::min<int64_t>(Segment::kCapacity, st.end - st.next));
                 span = std::max(span, counts[nl]);
                 lanes[nl++] = r;
             }
@@ -145,6 +159,7 @@ private:
     struct RayState {
         bool done = false;
         int64_t next = 0;                    // the next sample to process
+        int64_t end = 0;                     // one past the last sample that can matter
         float c[3] = {0, 0, 0}, alpha = 0;  // composite modes
         float runMax = 0;                    // mida: running max of s
         float mipS = -1, mipRgb[3] = {0, 0, 0};  // mida γ > 0: the MIP half
@@ -165,8 +180,7 @@ private:
     void skipEmpty(int r)
     {
         RayState& st = mRayState[r];
-        const RaySamples& ray = *mRays[r];
-        while (st.next < ray.count) {
+        while (st.next < st.end) {
             // The widest cell first (wide empty space), each level's cells tried once as
             // the ray enters them; then fine cells, walked by a 3D DDA.
             bool crossed = false;
@@ -750,7 +764,8 @@ private:
     std::vector<const Measure*> mMeasures;
     std::vector<float> mWeights;
     std::vector<MeasureState> mStates;  // [measure · kPacket + ray]
-    bool mComposites = true, mShade = false, mGrey = true, mTerminate = false, mTerminateSaturated = false;
+    bool mComposites = true, mShade = false, mGrey = true, mTerminate = false, mTerminateSaturated = false,
+         mClipToOpaque = false, mClipToNonZero = false, mWalkTransparentOnly = false;
     const MacroGrid* mMacro = nullptr;
     const TransparentCells* mTransparent = nullptr;
     std::vector<MeasureState> mTrial;    // measure states while a skip is tried

@@ -47,7 +47,8 @@ RenderResult renderFast(const Volume& volume, const RenderSettings& settings)
     const VolumeGeometry& geom = volume.geometry();
     const Mode mode = settings.compositing.mode;
     std::optional<TransparentCells> transparent;
-    if (settings.skipping && volume.macro && (mode == Mode::Dvr || mode == Mode::Ibatm))
+    if (settings.skipping && volume.macro &&
+        (mode == Mode::Dvr || mode == Mode::Ibatm || mode == Mode::Mip || mode == Mode::Minip))
         transparent.emplace(*volume.macro, settings.transfer);
     const TransparentCells* cells = transparent ? &*transparent : nullptr;
     if (volume.dense) {

@@ -134,6 +134,39 @@ TEST(Skipping, LeadingAndTrailingEmptySpaceIsSkipped)
     }
 }
 
+TEST(Skipping, RaysAreClippedToTheCellsThatMatter)
+{
+    // The object in a box with three times its size of zeros around it: dvr clips rays
+    // to the cells that are not transparent, mip and minip to those not all 0 (folding
+    // in one 0); every mode still matches, and the padding is not sampled.
+    const std::array<int64_t, 3> inner{20, 18, 22};
+    Volume object = objectInEmptySpace(9, inner);
+    const std::array<int64_t, 3> dims{64, 60, 68};
+    const int64_t o[3] = {22, 21, 23};
+    const auto& v = object.dense->values();
+    Volume padded = test::makeVolume(
+        dims,
+        [&](int64_t i, int64_t j, int64_t k) {
+            const int64_t a = i - o[0], b = j - o[1], c = k - o[2];
+            if (a < 0 || b < 0 || c < 0 || a >= inner[0] || b >= inner[1] || c >= inner[2]) return 0.0f;
+            return v[size_t(a + inner[0] * (b + inner[1] * c))];
+        },
+        {1, 1, 1}, std::array<double, 2>{0.0, 1.0});
+    std::mt19937 rng(31);
+    for (size_t m = 0; m < modeNames().size(); ++m) {
+        for (int view = 0; view < 3; ++view) {
+            RenderSettings s = randomOrbit(rng, Mode(m));
+            s.camera.zoom = 1.0;  // the whole padded box in view: most rays miss the object
+            const Comparison c = compareSkipping(padded, s);
+            EXPECT_LE(c.error, kSkipTolerance) << modeNames()[m] << " view " << view;
+            const Mode mode = Mode(m);
+            if (mode == Mode::Dvr || mode == Mode::Mip || mode == Mode::Minip) {
+                EXPECT_LT(double(c.evaluatedOn), 0.5 * double(c.evaluatedOff)) << modeNames()[m] << " view " << view;
+            }
+        }
+    }
+}
+
 TEST(Skipping, MipSkipsWhatCannotRaiseTheMaximum)
 {
     Volume vol = objectInEmptySpace(4, {40, 40, 40});
