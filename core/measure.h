@@ -14,6 +14,8 @@
 ///     explicit MyMeasure(ParamDict&);  // optional: parameters (else default-constructed)
 ///     template <class Real> static void first(const SegmentT<Real>&, MeasureStateT<Real>&);
 ///     template <class Real> static Real step(const SegmentT<Real>&, int i, MeasureStateT<Real>&);
+///     // optional, a vectorised float path (same bits as step): accumulateRun for one
+///     // segment, accumulateLaneBlock for a packet of segments in lock-step;
 ///     // optional, for exact empty-space skipping and early termination:
 ///     static bool skipSpan(const SkipSpan&, MeasureState&);
 ///     static bool isSaturated(const MeasureState&, float sUpper, float gUpper);
@@ -81,6 +83,19 @@ struct SkipSpan {
     bool alphaZero = false;  ///< α_dst is 0 before the span, so β cannot matter in it
 };
 
+/// The segments of a packet of rays in lock-step, in the kernel's block layout: lane
+/// l's sample i at [i·kLanes + l]. Lane l's row i belongs to its ray when i < count[l];
+/// the row with first[l] + i == 0 starts the ray.
+struct LaneSegments {
+    static constexpr int kLanes = 16;
+    int lanes = 0;  ///< lanes in use (count[l] = 0 beyond)
+    int span = 0;   ///< rows in the block
+    const float* s = nullptr;
+    const float* g = nullptr;  ///< null unless the kernel samples gradients
+    const int64_t* first = nullptr;  ///< kLanes entries
+    const int* count = nullptr;      ///< kLanes entries
+};
+
 using Segment = SegmentT<float>;
 using SegmentD = SegmentT<double>;
 using MeasureState = MeasureStateT<float>;
@@ -96,6 +111,16 @@ public:
     /// The segment with first == 0 starts the ray: δ_0 = 0 and the state starts there.
     virtual void accumulate(const Segment& seg, float w, MeasureState& st, float* sum) const = 0;
     virtual void accumulate(const SegmentD& seg, double w, MeasureStateD& st, double* sum) const = 0;
+
+    /// Whether accumulateLanes() is implemented; then the kernel uses it for every packet.
+    virtual bool hasLanePath() const { return false; }
+    /// The float path for a packet of segments at once (vectorised across the lanes):
+    /// adds w·δ to sum[i·kLanes + l] for each lane's rows, advancing *st[l], with the
+    /// same bits as accumulate() on each lane's segment.
+    virtual void accumulateLanes(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) const
+    {
+        (void)seg, (void)w, (void)st, (void)sum;
+    }
 
     /// Advances the state over a span without its samples, when that is exact: the
     /// state after the span must equal the sampled one and, unless span.alphaZero,
@@ -152,6 +177,17 @@ public:
     void accumulate(const SegmentD& seg, double w, MeasureStateD& st, double* sum) const override
     {
         run(seg, w, st, sum);
+    }
+    bool hasLanePath() const override
+    {
+        return requires(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) {
+            Derived::accumulateLaneBlock(seg, w, st, sum);
+        };
+    }
+    void accumulateLanes(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) const override
+    {
+        if constexpr (requires { Derived::accumulateLaneBlock(seg, w, st, sum); })
+            Derived::accumulateLaneBlock(seg, w, st, sum);
     }
     bool skip(const SkipSpan& span, MeasureState& st) const override
     {

@@ -33,7 +33,7 @@ namespace ibatm {
 
 /// Bump whenever Measure, SegmentT, MeasureStateT, SkipSpan, MeasureInfo, MeasureRegistry
 /// or ParamDict change layout or meaning: a plugin built against another value is refused.
-constexpr int kMeasurePluginAbi = 1;
+constexpr int kMeasurePluginAbi = 2;  // 2: Measure gained the lane path
 
 }  // namespace ibatm
 

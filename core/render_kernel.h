@@ -70,6 +70,7 @@ public:
         // With measures, termination also needs every measure saturated: no sample left
         // on the ray (s and g bounded by the volume's maxima) can raise a δ above 0.
         mTerminateSaturated = settings.skipping && mode == Mode::Ibatm && !mMeasures.empty() && mMacro;
+        mLaneMeasures = std::all_of(mMeasures.begin(), mMeasures.end(), [](const Measure* m) { return m->hasLanePath(); });
         mClipToOpaque = mTransparent && mMacro && (mode == Mode::Dvr || (mode == Mode::Ibatm && mMeasures.empty()));
         mClipToNonZero = mTransparent && mMacro && (mode == Mode::Mip || mode == Mode::Minip);
         // dvr and ibatm skip only transparent cells: a ray in another does not walk.
@@ -96,7 +97,7 @@ public:
                 if (st.next > 0 || st.end < rays[r].count)
                     st.best = mSettings.compositing.mode == Mode::Mip ? std::max(st.best, 0.0f) : std::min(st.best, 0.0f);
             }
-            for (size_t m = 0; m < mMeasures.size(); ++m) mStates[m * kPacket + size_t(r)] = MeasureState{};
+            for (size_t m = 0; m < mMeasures.size(); ++m) state(m, r) = MeasureState{};
         }
         int64_t evaluated = 0;
         for (;;) {
@@ -173,6 +174,8 @@ private:
                                                                   // the cell that could not be crossed
         Dda dda;
     };
+
+    MeasureState& state(size_t m, int r) { return mStates[m * kPacket + size_t(r)]; }
 
     // --- empty-space skipping (MODEL.md §8) ---------------------------------------
     /// Skips, from the ray's next sample on, every macro cell whose samples the mode and
@@ -287,10 +290,10 @@ private:
         case Mode::Ibatm: {
             if (!transparent(span)) return false;
             for (size_t m = 0; m < mMeasures.size(); ++m) {
-                mTrial[m] = mStates[m * kPacket + size_t(r)];
+                mTrial[m] = state(m, r);
                 if (!mMeasures[m]->skip(span, mTrial[m])) return false;
             }
-            for (size_t m = 0; m < mMeasures.size(); ++m) mStates[m * kPacket + size_t(r)] = mTrial[m];
+            for (size_t m = 0; m < mMeasures.size(); ++m) state(m, r) = mTrial[m];
             return true;
         }
         case Mode::Mip:
@@ -342,7 +345,7 @@ private:
             }
         }
         for (size_t m = 0; m < mMeasures.size(); ++m)
-            if (!mMeasures[m]->saturated(mStates[m * kPacket + size_t(r)], st.sUpper, st.gUpper)) return false;
+            if (!mMeasures[m]->saturated(state(m, r), st.sUpper, st.gUpper)) return false;
         return true;
     }
 
@@ -443,14 +446,16 @@ private:
             return;
         }
         const bool modulate = mSettings.compositing.mode == Mode::Ibatm && !mMeasures.empty();
-        if (modulate) {
+        if (modulate && mLaneMeasures) {
+            modulateLanes(lanes, firsts, counts, nl, span);
+        } else if (modulate) {
             // Each ray's measures see its own segment; β goes back into the block.
             for (int l = 0; l < nl; ++l) {
                 const int r = lanes[l];
                 loadSegment(r, l, firsts[l], counts[l]);
                 std::fill(mSum, mSum + counts[l], 0.0f);
                 for (size_t m = 0; m < mMeasures.size(); ++m)
-                    mMeasures[m]->accumulate(mSeg, mWeights[m], mStates[m * kPacket + size_t(r)], mSum);
+                    mMeasures[m]->accumulate(mSeg, mWeights[m], state(m, r), mSum);
                 for (int i = 0; i < counts[l]; ++i)
                     mBlockBeta[i * kPacket + l] = 1.0f - std::min(std::max(mSum[i], 0.0f), 1.0f);  // eq. 10
             }
@@ -474,6 +479,34 @@ private:
             compositeLanes<1, Classify::Block, Modulate>(lanes, counts, nl, span);
         else
             compositeLanes<3, Classify::Block, Modulate>(lanes, counts, nl, span);
+    }
+
+    /// β for the whole packet (eq. 10) when every measure has a lane path: each adds w·δ
+    /// for all lanes at once, in canonical order, so the sums are the per-ray ones.
+    void modulateLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl, int span)
+    {
+        alignas(64) int64_t first[kPacket] = {};
+        alignas(64) int count[kPacket] = {};
+        for (int l = 0; l < nl; ++l) first[l] = firsts[l], count[l] = counts[l];
+        LaneSegments seg;
+        seg.lanes = nl, seg.span = span;
+        seg.s = mBlockS;
+        seg.g = (mInputs & kNeedGradient) ? mBlockG : nullptr;
+        seg.first = first, seg.count = count;
+        const int cells = span * kPacket;
+        std::fill(mSumBlock, mSumBlock + cells, 0.0f);
+        MeasureState* st[kPacket];
+        for (size_t m = 0; m < mMeasures.size(); ++m) {
+            for (int l = 0; l < nl; ++l) st[l] = &state(m, lanes[l]);
+            mMeasures[m]->accumulateLanes(seg, mWeights[m], st, mSumBlock);
+        }
+#pragma omp simd
+        for (int b = 0; b < cells; ++b) {
+            float sum = mSumBlock[b];
+            sum = sum < 0.0f ? 0.0f : sum;
+            sum = 1.0f < sum ? 1.0f : sum;
+            mBlockBeta[b] = 1.0f - sum;  // eq. 10, as std::min(std::max(sum, 0), 1)
+        }
     }
 
     /// Whether any lane's step differs from Δ0, so opacities need correcting (SPEC §3).
@@ -765,7 +798,7 @@ private:
     std::vector<float> mWeights;
     std::vector<MeasureState> mStates;  // [measure · kPacket + ray]
     bool mComposites = true, mShade = false, mGrey = true, mTerminate = false, mTerminateSaturated = false,
-         mClipToOpaque = false, mClipToNonZero = false, mWalkTransparentOnly = false;
+         mClipToOpaque = false, mClipToNonZero = false, mWalkTransparentOnly = false, mLaneMeasures = false;
     const MacroGrid* mMacro = nullptr;
     const TransparentCells* mTransparent = nullptr;
     std::vector<MeasureState> mTrial;    // measure states while a skip is tried
@@ -782,6 +815,7 @@ private:
     alignas(64) float mBlockA[Segment::kCapacity * kPacket];     // α_src
     alignas(64) float mBlockC[3][Segment::kCapacity * kPacket];  // c_src (premultiplied)
     alignas(64) float mBlockBeta[Segment::kCapacity * kPacket];  // β (ibatm)
+    alignas(64) float mSumBlock[Segment::kCapacity * kPacket];   // Σ w·δ (ibatm, lane path)
 
     // Per ray segment.
     Segment mSeg;

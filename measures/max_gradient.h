@@ -40,6 +40,11 @@ struct MaxGradient : SampleMeasure<MaxGradient> {
     {
         prefixMaxDeltas(seg.g, seg.count, w, seg.first == 0, st.v[0], sum);
     }
+    /// The float path for a packet of segments in lock-step.
+    static void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
+    {
+        laneMaxDeltas(seg.g, seg, w, st, sum);
+    }
     /// Over a span: unchanged when g cannot rise above the running max; g = 0 exactly
     /// when gMax is 0, which starts a ray at 0.
     static bool skipSpan(const SkipSpan& span, MeasureState& st)

@@ -40,6 +40,11 @@ struct MaxIntensity : SampleMeasure<MaxIntensity> {
     {
         prefixMaxDeltas(seg.s, seg.count, w, seg.first == 0, st.v[0], sum);
     }
+    /// The float path for a packet of segments in lock-step.
+    static void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
+    {
+        laneMaxDeltas(seg.s, seg, w, st, sum);
+    }
     /// Over a span: unchanged when it cannot rise above the running max; from the
     /// ray's start, or where β does not matter, a constant span sets it.
     static bool skipSpan(const SkipSpan& span, MeasureState& st)

@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <random>
 #include <vector>
 
@@ -257,6 +258,48 @@ TEST_P(EveryMeasure, SkipIsExactWhereItIsTaken)
         }
     }
     RecordProperty("skips_taken", taken);
+}
+
+/// A measure's lane path (a packet of segments in lock-step) gives each lane the bits of
+/// its own segment-wise float path, whatever the lanes' starts and lengths.
+TEST_P(EveryMeasure, LanePathMatchesSegmentPathBitForBit)
+{
+    const auto m = makeMeasure(GetParam());
+    if (!m->hasLanePath()) GTEST_SKIP() << "no lane path";
+    constexpr int kLanes = LaneSegments::kLanes, kRows = Segment::kCapacity;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    for (int trial = 0; trial < 50; ++trial) {
+        alignas(64) float s[kRows * kLanes], g[kRows * kLanes], sum[kRows * kLanes] = {};
+        for (int b = 0; b < kRows * kLanes; ++b) s[b] = u(rng), g[b] = u(rng);
+        int64_t first[kLanes] = {};
+        int count[kLanes] = {};
+        MeasureState lane[kLanes], own[kLanes];
+        MeasureState* st[kLanes];
+        const int lanes = 1 + int(rng() % kLanes);
+        for (int l = 0; l < lanes; ++l) {
+            first[l] = rng() % 3 == 0 ? 0 : int64_t(rng() % 500);
+            count[l] = 1 + int(rng() % kRows);
+            for (int k = 0; k < 4; ++k) lane[l].v[k] = own[l].v[k] = u(rng);
+            st[l] = &lane[l];
+        }
+        LaneSegments seg;
+        seg.lanes = lanes, seg.span = kRows, seg.s = s, seg.g = g, seg.first = first, seg.count = count;
+        const float w = 0.25f + u(rng);
+        m->accumulateLanes(seg, w, st, sum);
+        for (int l = 0; l < lanes; ++l) {
+            Segment one;
+            one.first = first[l], one.count = count[l];
+            float ownSum[kRows] = {};
+            for (int i = 0; i < count[l]; ++i) one.s[i] = s[i * kLanes + l], one.g[i] = g[i * kLanes + l];
+            m->accumulate(one, w, own[l], ownSum);
+            for (int i = 0; i < count[l]; ++i)
+                ASSERT_EQ(std::bit_cast<uint32_t>(sum[i * kLanes + l]), std::bit_cast<uint32_t>(ownSum[i]))
+                    << "trial " << trial << " lane " << l << " sample " << i;
+            for (int k = 0; k < 4; ++k)
+                ASSERT_EQ(std::bit_cast<uint32_t>(lane[l].v[k]), std::bit_cast<uint32_t>(own[l].v[k]));
+        }
+    }
 }
 
 INSTANTIATE_TEST_SUITE_P(Registry, EveryMeasure, ::testing::ValuesIn(testRegistry().names()),
