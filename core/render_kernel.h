@@ -337,8 +337,10 @@ private:
             st.sUpper = st.gUpper = 0.0f;
             for (int64_t k = st.next; k < ray.count;) {
                 int64_t cell[3];
-                const int64_t last = cellOf(r, k, 0, cell);  // fine cells: the tightest bounds
-                const MacroGrid::Range& range = mMacro->range(0, cell[0], cell[1], cell[2]);
+                // 32-voxel cells: looser bounds than fine ones, but a sixty-fourth of the
+                // cells to look up, which measured faster on CT (results/bench).
+                const int64_t last = cellOf(r, k, 2, cell);
+                const MacroGrid::Range& range = mMacro->range(2, cell[0], cell[1], cell[2]);
                 st.sUpper = std::max(st.sUpper, range.sMax);
                 st.gUpper = std::max(st.gUpper, std::min(range.gMax, 1.0f));  // g is clamped to 1
                 k = last + 1;

@@ -41,6 +41,17 @@ uint32_t requiredInputs(const RenderSettings& settings)
     return needs;
 }
 
+/// The smallest empty cell worth a ray's walk (a macro-grid level). Beside 16 lanes
+/// sampled in lock-step, a scalar walk over small cells costs more than the samples it
+/// saves when samples are cheap: on CT dvr, walking from 8-voxel cells made skipping
+/// 1.01× faster than none, from 32-voxel cells 1.17×. With gradients, or from a VDB
+/// tree, a sample costs several times as much and 16-voxel cells pay best (ibatm with
+/// two measures on the chest CT: 1.12× from 8-voxel cells, 1.18× from 16).
+int walkLevel(const Volume& volume, const RenderSettings& settings)
+{
+    return (requiredInputs(settings) & kNeedGradient) || !volume.dense ? 1 : 2;
+}
+
 RenderResult renderFast(const Volume& volume, const RenderSettings& settings)
 {
     const auto camera = makeCamera(settings.camera, settings.sampling, volume.geometry());
@@ -49,7 +60,7 @@ RenderResult renderFast(const Volume& volume, const RenderSettings& settings)
     std::optional<TransparentCells> transparent;
     if (settings.skipping && volume.macro &&
         (mode == Mode::Dvr || mode == Mode::Ibatm || mode == Mode::Mip || mode == Mode::Minip))
-        transparent.emplace(*volume.macro, settings.transfer);
+        transparent.emplace(*volume.macro, settings.transfer, walkLevel(volume, settings));
     const TransparentCells* cells = transparent ? &*transparent : nullptr;
     if (volume.dense) {
         const DenseSampler sampler(*volume.dense);

@@ -33,18 +33,26 @@ inline bool transparentRange(const TransferFunction& tf, float sMin, float sMax,
 
 class TransparentCells {
 public:
-    TransparentCells(const MacroGrid& grid, const TransferFunction& tf) : mCells(grid.cells(0))
+    /// @param level  the macro-grid level the lookup answers for: a ray walks only from
+    ///               cells of that size that are transparent (see kernelFilterLevel).
+    TransparentCells(const MacroGrid& grid, const TransferFunction& tf, int level)
+        : mLevel(level), mCells(grid.cells(level)), mFine(grid.cells(0))
     {
+        auto transparent = [&](const MacroGrid::Range& raw) {
+            const MacroGrid::Range r = MacroGrid::widened(raw);
+            return transparentRange(tf, r.sMin, r.sMax, r.gMax);
+        };
         mTransparent.resize(size_t(mCells[0] * mCells[1] * mCells[2]));
         for (int64_t z = 0; z < mCells[2]; ++z)
             for (int64_t y = 0; y < mCells[1]; ++y)
-                for (int64_t x = 0; x < mCells[0]; ++x) {
+                for (int64_t x = 0; x < mCells[0]; ++x)
+                    mTransparent[size_t(x + mCells[0] * (y + mCells[1] * z))] = transparent(grid.range(level, x, y, z));
+        for (int64_t z = 0; z < mFine[2]; ++z)
+            for (int64_t y = 0; y < mFine[1]; ++y)
+                for (int64_t x = 0; x < mFine[0]; ++x) {
                     const MacroGrid::Range& raw = grid.range(0, x, y, z);
-                    const MacroGrid::Range r = MacroGrid::widened(raw);
-                    const bool transparent = transparentRange(tf, r.sMin, r.sMax, r.gMax);
-                    mTransparent[size_t(x + mCells[0] * (y + mCells[1] * z))] = transparent;
                     const int64_t c[3] = {x, y, z};
-                    if (!transparent) mOpaque.include(c);
+                    if (!transparent(raw)) mOpaque.include(c);
                     if (!(raw.sMin == 0.0f && raw.sMax == 0.0f)) mNonZero.include(c);
                 }
     }
@@ -68,7 +76,7 @@ public:
             }
             // Cell c holds positions [8c, 8c + 8); the outermost cells also hold what clamps into them.
             const double lo = box.lo[a] == 0 ? -1e300 : double(box.lo[a] * MacroGrid::kCell);
-            const double hi = box.hi[a] == mCells[a] - 1 ? 1e300 : double((box.hi[a] + 1) * MacroGrid::kCell);
+            const double hi = box.hi[a] == mFine[a] - 1 ? 1e300 : double((box.hi[a] + 1) * MacroGrid::kCell);
             const double p = ray.p0[a], d = ray.stepIndex[a];
             if (d == 0.0) {
                 if (p < lo || p > hi) {
@@ -93,17 +101,19 @@ public:
         if (uOut < 1e18) end = std::clamp<int64_t>(int64_t(std::ceil(uOut - ray.offset)) + 2, first, ray.count);
     }
 
-    /// Whether the fine cell holding the box-local index position p is transparent.
+    /// Whether the cell (of the map's level) holding the box-local index position p is
+    /// transparent.
     bool at(const std::array<float, 3>& p) const
     {
+        const float perCell = 1.0f / float(MacroGrid::cellSize(mLevel));
         int64_t c[3];
-        for (int a = 0; a < 3; ++a)
-            c[a] = std::clamp<int64_t>(int64_t(p[a] * (1.0f / MacroGrid::kCell)), 0, mCells[a] - 1);
+        for (int a = 0; a < 3; ++a) c[a] = std::clamp<int64_t>(int64_t(p[a] * perCell), 0, mCells[a] - 1);
         return mTransparent[size_t(c[0] + mCells[0] * (c[1] + mCells[1] * c[2]))] != 0;
     }
 
 private:
-    std::array<int64_t, 3> mCells;
+    int mLevel;
+    std::array<int64_t, 3> mCells, mFine;  // cells at mLevel, fine cells
     std::vector<uint8_t> mTransparent;
     struct Box {
         std::array<int64_t, 3> lo{INT64_MAX, INT64_MAX, INT64_MAX}, hi{-1, -1, -1};

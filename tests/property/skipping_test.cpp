@@ -116,7 +116,7 @@ TEST(Skipping, LeadingAndTrailingEmptySpaceIsSkipped)
 {
     // Rays cross empty space before and after the object: dvr and the max measures
     // skip it, and early termination stops rays in the opaque ball.
-    Volume vol = objectInEmptySpace(3, {48, 48, 48});
+    Volume vol = objectInEmptySpace(3, {128, 128, 128});  // several 32-voxel cells (walkLevel)
     std::mt19937 rng(5);
     for (const char* measure : {"", "max_intensity", "max_gradient"}) {
         RenderSettings s = randomOrbit(rng, *measure ? Mode::Ibatm : Mode::Dvr);
