@@ -70,6 +70,9 @@ void run(benchmark::State& state, Mode mode, std::vector<std::string> measures)
         benchmark::DoNotOptimize(r.image.pixels.data());
     }
     state.counters["Msps"] = benchmark::Counter(double(samples) / 1e6, benchmark::Counter::kIsRate);
+    // Per render, so that a repetition's rate is samples / its time (the `_min` row's
+    // Msps is the minimum of the rates, i.e. the slowest repetition's).
+    state.counters["samples"] = benchmark::Counter(double(samples), benchmark::Counter::kAvgIterations);
 }
 
 void threadArgs(benchmark::internal::Benchmark* b)
@@ -144,6 +147,7 @@ void ctSkipping(benchmark::State& state, std::string file, Mode mode, std::vecto
         nominal += r.stats.samplesNominal;
     }
     state.counters["Msps_nominal"] = benchmark::Counter(double(nominal) / 1e6, benchmark::Counter::kIsRate);
+    state.counters["samples"] = benchmark::Counter(double(evaluated), benchmark::Counter::kAvgIterations);
     state.counters["evaluated_share"] = double(evaluated) / double(std::max<int64_t>(nominal, 1));
 }
 
@@ -194,6 +198,7 @@ void sparseVdb(benchmark::State& state, Mode mode)
     int64_t evaluated = 0;
     for (auto _ : state) evaluated += renderFast(vol, s).stats.samplesEvaluated;
     state.counters["Msps_evaluated"] = benchmark::Counter(double(evaluated) / 1e6, benchmark::Counter::kIsRate);
+    state.counters["samples"] = benchmark::Counter(double(evaluated), benchmark::Counter::kAvgIterations);
 }
 
 void padArgs(benchmark::internal::Benchmark* b)
