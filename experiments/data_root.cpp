@@ -10,8 +10,11 @@ namespace fs = std::filesystem;
 std::string findRepositoryRoot(const std::string& start)
 {
     std::error_code ec;
-    fs::path p = fs::absolute(start.empty() ? fs::path(".") : fs::path(start), ec);
+    // Normalised, so that "." does not become a last component ("/repo/." would make
+    // the default data root /repo/shared/data instead of /shared/data beside /repo).
+    fs::path p = fs::absolute(start.empty() ? fs::path(".") : fs::path(start), ec).lexically_normal();
     if (ec) return "";
+    if (p.has_parent_path() && p.filename().empty()) p = p.parent_path();  // a trailing "/"
     if (!fs::is_directory(p, ec)) p = p.parent_path();
     for (; !p.empty(); p = p.parent_path()) {
         if (fs::exists(p / ".git", ec)) return p.string();

@@ -10,6 +10,7 @@
 #include "core/render_config.h"
 #include "core/renderer.h"
 #include "core/tonemap.h"
+#include "experiments/data_root.h"
 #include "experiments/json_writer.h"
 #include "experiments/stats_file.h"
 #include "measures/register_builtin.h"
@@ -19,6 +20,7 @@
 
 #include <cmath>
 #include <cstring>
+#include <filesystem>
 #include <iostream>
 
 namespace ibatm {
@@ -35,6 +37,8 @@ Options:
   --stats FILE.json  also write render_ms, load_ms, threads, width, height, rays,
                      samples_nominal, samples_evaluated
   --threads N        worker threads (default: every core); the image does not change
+  --data-root DIR    where `data:` volume paths point (default: $IBATM_DATA, else
+                     ../shared/data beside the repository)
   --quiet            print nothing on success
   --help             this text
 
@@ -47,6 +51,7 @@ struct RenderArgs {
     std::string config;
     std::vector<std::string> overrides;
     std::string stats;
+    std::string dataRoot;
     int threads = 0;
     bool quiet = false;
 };
@@ -75,6 +80,8 @@ RenderArgs parseArgs(const Args& args)
             } catch (const std::exception&) {
                 throw UsageError("--threads expects a positive integer, got \"" + n + "\"");
             }
+        } else if (a == "--data-root") {
+            r.dataRoot = next("a folder");
         } else if (a == "--quiet") {
             r.quiet = true;
         } else if (!a.empty() && a[0] == '-') {
@@ -138,6 +145,37 @@ private:
     sigset_t mOld;
 };
 
+/// Loads the config with `data:` volume paths resolved against the data root (as
+/// `ibatm run` does); a missing file is a config error naming the key's line (a single
+/// render has no fallback volume to put in its place).
+RenderJob loadRenderJob(const std::string& path, const std::vector<std::string>& overrides,
+                        const MeasureRegistry& registry, const std::string& dataRootOption)
+{
+    YAML::Node root = loadYamlFile(path);
+    auto origin = std::make_shared<ConfigOrigin>();
+    origin->file = path;
+    for (const auto& o : overrides) applyOverride(root, o, *origin);
+    YAML::Node vol = root["volume"];
+    if (vol.IsMap() && vol["path"].IsScalar() && isDataPath(vol["path"].Scalar())) {
+        const DataRoot dataRoot = findDataRoot(dataRootOption, path);
+        const std::string given = vol["path"].Scalar();
+        const std::string file = resolveDataPath(dataRoot, given);
+        std::error_code ec;
+        if (!dataRoot.exists || !std::filesystem::is_regular_file(file, ec)) {
+            const YAML::Mark m = vol["path"].Mark();
+            SourceLocation where{path, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
+            if (origin->overridden.count("volume.path")) where = {"--set", 0, 0};
+            throw ConfigError(where, "volume.path",
+                              "\"" + given + "\": no such file under the data root " +
+                                  (dataRoot.dir.empty() ? std::string("<none>") : dataRoot.dir) + " (" +
+                                  dataRoot.source + "); give --data-root DIR or set IBATM_DATA");
+        }
+        vol["path"] = file;
+    }
+    const std::string base = std::filesystem::path(path).parent_path().string();
+    return loadRenderJob(root, origin, base.empty() ? "." : base, registry);
+}
+
 /// The image must be finite: a NaN here is a bug, never something to write.
 void requireFinite(const Image& img)
 {
@@ -156,7 +194,7 @@ int runRenderCommand(const Args& args)
         }
     const RenderArgs ra = parseArgs(args);
     const MeasureRegistry registry = measureRegistryWithPlugins(configPlugins(ra.config, ra.overrides));
-    RenderJob job = loadRenderJob(ra.config, ra.overrides, registry);
+    RenderJob job = loadRenderJob(ra.config, ra.overrides, registry, ra.dataRoot);
     job.settings.threads = ra.threads;
 
     // Fail before rendering, not after, when an output cannot be written.

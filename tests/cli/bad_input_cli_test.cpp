@@ -21,6 +21,7 @@
 
 #include <atomic>
 #include <chrono>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -165,6 +166,29 @@ TEST_F(BadInput, TheGoodConfigRendersAndReplacesTheOldResults)
     ASSERT_EQ(r.exitCode, kExitOk) << r.stderrText;
     EXPECT_TRUE(r.stderrText.empty());
     for (const char* f : {"out.exr", "out.png", "stats.json"}) EXPECT_NE(readFile(mDir / f), kOld) << f;
+}
+
+TEST_F(BadInput, DataPathsResolveUnderTheDataRootOrNameTheMissingFile)
+{
+    // A 4 × 3 × 2 float raw under a data root given on the command line.
+    fs::create_directories(mDir / "root" / "ct");
+    std::string bytes(4 * 3 * 2 * sizeof(float), '\0');
+    for (size_t i = 0; i < 24; ++i) {
+        const float v = float(i) / 23.0f;
+        std::memcpy(bytes.data() + 4 * i, &v, 4);
+    }
+    writeFile(mDir / "root" / "ct" / "tiny.raw", bytes);
+    writeFile(mDir / "data.yaml", R"(volume: {path: "data:ct/tiny.raw", dims: [4, 3, 2], type: float32}
+camera: {type: axis, axis: +z}
+output: {hdr: out.exr, ldr: out.png}
+)");
+    const CliRun ok = ibatm({"render", "data.yaml", "--data-root", path("root")});
+    ASSERT_EQ(ok.exitCode, kExitOk) << ok.stderrText;
+    EXPECT_NE(readFile(mDir / "out.png"), kOld);
+
+    for (const char* f : {"out.exr", "out.png"}) writeFile(mDir / f, kOld);
+    const CliRun missing = ibatm({"render", "data.yaml", "--data-root", path("elsewhere")});
+    expectFailure(missing, kExitConfig, {"data.yaml:1:", "volume.path", "data:ct/tiny.raw", "elsewhere"});
 }
 
 // --- raw files -------------------------------------------------------------------------
