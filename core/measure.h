@@ -94,6 +94,7 @@ struct LaneSegments {
     const float* g = nullptr;  ///< null unless the kernel samples gradients
     const int64_t* first = nullptr;  ///< kLanes entries
     const int* count = nullptr;      ///< kLanes entries
+    const float* stepOverL = nullptr;  ///< kLanes entries: Δ / L of each lane's ray
 };
 
 using Segment = SegmentT<float>;

@@ -6,8 +6,6 @@
 /// same two floats as the per-sample loop, so the result has the same bits.
 #pragma once
 
-#include "core/measure.h"
-
 #include <algorithm>
 #include <cstring>
 #include <limits>
@@ -46,33 +44,6 @@ inline void prefixMaxDeltas(const float* v, int n, float w, bool starts, float& 
         carry = inclusive[m - 1];
     }
     runMax = carry;
-}
-
-/// The same δ for a packet of segments in lock-step: each lane carries its own running
-/// maximum (of `block`, the packet's s or g), so no prefix scan is needed; the maxima
-/// and differences are the per-sample loop's, hence the same bits.
-inline void laneMaxDeltas(const float* block, const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
-{
-    constexpr int kLanes = LaneSegments::kLanes;
-    alignas(64) float runMax[kLanes] = {};
-    alignas(64) int count[kLanes] = {};
-    alignas(64) int64_t first[kLanes] = {};
-    for (int l = 0; l < seg.lanes; ++l) runMax[l] = st[l]->v[0], count[l] = seg.count[l], first[l] = seg.first[l];
-    for (int i = 0; i < seg.span; ++i) {
-        const float* x = block + i * kLanes;
-        float* out = sum + i * kLanes;
-#pragma omp simd
-        for (int l = 0; l < kLanes; ++l) {
-            const bool starts = first[l] + i == 0;
-            const float d = x[l] - runMax[l];
-            const float delta = starts ? 0.0f : (d > 0.0f ? d : 0.0f);
-            const bool on = i < count[l];
-            out[l] += on ? w * delta : 0.0f;
-            const float raised = x[l] > runMax[l] ? x[l] : runMax[l];
-            runMax[l] = on ? (starts ? x[l] : raised) : runMax[l];
-        }
-    }
-    for (int l = 0; l < seg.lanes; ++l) st[l]->v[0] = runMax[l];
 }
 
 }  // namespace ibatm

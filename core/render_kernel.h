@@ -489,8 +489,13 @@ private:
     {
         alignas(64) int64_t first[kPacket] = {};
         alignas(64) int count[kPacket] = {};
-        for (int l = 0; l < nl; ++l) first[l] = firsts[l], count[l] = counts[l];
+        alignas(64) float stepOverL[kPacket] = {};
+        for (int l = 0; l < nl; ++l) {
+            first[l] = firsts[l], count[l] = counts[l];
+            stepOverL[l] = mDiagonal > 0 ? float(mRays[lanes[l]]->stepWorld / mDiagonal) : 0.0f;  // as loadSegment
+        }
         LaneSegments seg;
+        seg.stepOverL = stepOverL;
         seg.lanes = nl, seg.span = span;
         seg.s = mBlockS;
         seg.g = (mInputs & kNeedGradient) ? mBlockG : nullptr;

@@ -10,6 +10,7 @@
 /// @endcode
 #pragma once
 
+#include "core/lane_deltas.h"
 #include "core/measure.h"
 
 namespace ibatm {
@@ -29,6 +30,11 @@ struct Depth : SampleMeasure<Depth> {
         // d_i − d_{i−1} is Δ/L exactly; reading it from the segment avoids the
         // cancellation of subtracting two nearly equal depths in float.
         return seg.stepOverL;
+    }
+    /// The float path for a packet of segments in lock-step.
+    static void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const*, float* sum)
+    {
+        laneConstantDeltas(seg.stepOverL, seg, w, sum);
     }
     /// δ is Δ/L > 0 at every sample: a span can be skipped only where β cannot matter.
     static bool skipSpan(const SkipSpan& span, MeasureState&) { return span.alphaZero; }

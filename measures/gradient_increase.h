@@ -10,6 +10,7 @@
 /// @endcode
 #pragma once
 
+#include "core/lane_deltas.h"
 #include "core/measure.h"
 
 #include <algorithm>
@@ -33,6 +34,11 @@ struct GradientIncrease : SampleMeasure<GradientIncrease> {
         const Real delta = std::max(Real(0), seg.g[i] - st.v[0]);
         st.v[0] = seg.g[i];
         return delta;
+    }
+    /// The float path for a packet of segments in lock-step.
+    static void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
+    {
+        lanePreviousDeltas(seg.g, seg, w, st, sum, [](float x, float previous) { const float d = x - previous; return 0.0f < d ? d : 0.0f; });
     }
     /// Over a span where g = 0 exactly (gMax = 0): δ = max(0, 0 − previous) = 0, and
     /// the state ends at 0.

@@ -10,6 +10,7 @@
 /// @endcode
 #pragma once
 
+#include "core/lane_deltas.h"
 #include "core/measure.h"
 
 #include <algorithm>
@@ -33,6 +34,11 @@ struct IntensityDifference : SampleMeasure<IntensityDifference> {
         const Real delta = std::abs(seg.s[i] - st.v[0]);
         st.v[0] = seg.s[i];
         return delta;
+    }
+    /// The float path for a packet of segments in lock-step.
+    static void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
+    {
+        lanePreviousDeltas(seg.s, seg, w, st, sum, [](float x, float previous) { return std::abs(x - previous); });
     }
     /// Over a constant span v: δ is |v − previous| at its first sample, then 0.
     static bool skipSpan(const SkipSpan& span, MeasureState& st)

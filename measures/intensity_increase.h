@@ -10,6 +10,7 @@
 /// @endcode
 #pragma once
 
+#include "core/lane_deltas.h"
 #include "core/measure.h"
 
 #include <algorithm>
@@ -33,6 +34,11 @@ struct IntensityIncrease : SampleMeasure<IntensityIncrease> {
         const Real delta = std::max(Real(0), seg.s[i] - st.v[0]);
         st.v[0] = seg.s[i];
         return delta;
+    }
+    /// The float path for a packet of segments in lock-step.
+    static void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
+    {
+        lanePreviousDeltas(seg.s, seg, w, st, sum, [](float x, float previous) { const float d = x - previous; return 0.0f < d ? d : 0.0f; });
     }
     /// Over a constant span v: δ is max(0, v − previous) at its first sample, then 0.
     static bool skipSpan(const SkipSpan& span, MeasureState& st)

@@ -11,6 +11,7 @@
 #pragma once
 
 #include "core/measure.h"
+#include "core/lane_deltas.h"
 #include "core/prefix_max.h"
 
 #include <algorithm>

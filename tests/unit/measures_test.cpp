@@ -274,22 +274,25 @@ TEST_P(EveryMeasure, LanePathMatchesSegmentPathBitForBit)
         for (int b = 0; b < kRows * kLanes; ++b) s[b] = u(rng), g[b] = u(rng);
         int64_t first[kLanes] = {};
         int count[kLanes] = {};
+        float stepOverL[kLanes] = {};
         MeasureState lane[kLanes], own[kLanes];
         MeasureState* st[kLanes];
         const int lanes = 1 + int(rng() % kLanes);
         for (int l = 0; l < lanes; ++l) {
             first[l] = rng() % 3 == 0 ? 0 : int64_t(rng() % 500);
             count[l] = 1 + int(rng() % kRows);
+            stepOverL[l] = 0.01f * u(rng);
             for (int k = 0; k < 4; ++k) lane[l].v[k] = own[l].v[k] = u(rng);
             st[l] = &lane[l];
         }
         LaneSegments seg;
         seg.lanes = lanes, seg.span = kRows, seg.s = s, seg.g = g, seg.first = first, seg.count = count;
+        seg.stepOverL = stepOverL;
         const float w = 0.25f + u(rng);
         m->accumulateLanes(seg, w, st, sum);
         for (int l = 0; l < lanes; ++l) {
             Segment one;
-            one.first = first[l], one.count = count[l];
+            one.first = first[l], one.count = count[l], one.stepOverL = stepOverL[l];
             float ownSum[kRows] = {};
             for (int i = 0; i < count[l]; ++i) one.s[i] = s[i * kLanes + l], one.g[i] = g[i * kLanes + l];
             m->accumulate(one, w, own[l], ownSum);

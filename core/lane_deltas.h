@@ -1,0 +1,83 @@
+/// @file lane_deltas.h
+/// @brief The built-in measures' δ for a packet of segments in lock-step (LaneSegments).
+///
+/// Each lane carries its own state, so the loops run across the 16 lanes with no
+/// carried dependency between them; every δ is computed with the same operations as
+/// the measure's per-sample `step`, hence the same bits (tests/unit/measures_test.cpp,
+/// LanePathMatchesSegmentPathBitForBit).
+#pragma once
+
+#include "core/measure.h"
+
+#include <cmath>
+
+namespace ibatm {
+
+/// Running-maximum measures: δ = max(0, v − max before), v from `block` (s or g).
+inline void laneMaxDeltas(const float* block, const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
+{
+    constexpr int kLanes = LaneSegments::kLanes;
+    alignas(64) float runMax[kLanes] = {};
+    alignas(64) int count[kLanes] = {};
+    alignas(64) int64_t first[kLanes] = {};
+    for (int l = 0; l < seg.lanes; ++l) runMax[l] = st[l]->v[0], count[l] = seg.count[l], first[l] = seg.first[l];
+    for (int i = 0; i < seg.span; ++i) {
+        const float* x = block + i * kLanes;
+        float* out = sum + i * kLanes;
+#pragma omp simd
+        for (int l = 0; l < kLanes; ++l) {
+            const bool starts = first[l] + i == 0;
+            const float d = x[l] - runMax[l];
+            const float delta = starts ? 0.0f : (d > 0.0f ? d : 0.0f);
+            const bool on = i < count[l];
+            out[l] += on ? w * delta : 0.0f;
+            const float raised = x[l] > runMax[l] ? x[l] : runMax[l];
+            runMax[l] = on ? (starts ? x[l] : raised) : runMax[l];
+        }
+    }
+    for (int l = 0; l < seg.lanes; ++l) st[l]->v[0] = runMax[l];
+}
+
+/// Previous-sample measures: δ = delta(v, previous v), v from `block` (s or g).
+template <class Delta>
+inline void lanePreviousDeltas(const float* block, const LaneSegments& seg, float w, MeasureState* const* st,
+                               float* sum, Delta delta)
+{
+    constexpr int kLanes = LaneSegments::kLanes;
+    alignas(64) float previous[kLanes] = {};
+    alignas(64) int count[kLanes] = {};
+    alignas(64) int64_t first[kLanes] = {};
+    for (int l = 0; l < seg.lanes; ++l) previous[l] = st[l]->v[0], count[l] = seg.count[l], first[l] = seg.first[l];
+    for (int i = 0; i < seg.span; ++i) {
+        const float* x = block + i * kLanes;
+        float* out = sum + i * kLanes;
+#pragma omp simd
+        for (int l = 0; l < kLanes; ++l) {
+            const bool on = i < count[l];
+            const float d = first[l] + i == 0 ? 0.0f : delta(x[l], previous[l]);
+            out[l] += on ? w * d : 0.0f;
+            previous[l] = on ? x[l] : previous[l];
+        }
+    }
+    for (int l = 0; l < seg.lanes; ++l) st[l]->v[0] = previous[l];
+}
+
+/// Measures whose δ is a per-ray constant after the first sample (depth: Δ/L).
+inline void laneConstantDeltas(const float* perLane, const LaneSegments& seg, float w, float* sum)
+{
+    constexpr int kLanes = LaneSegments::kLanes;
+    alignas(64) float value[kLanes] = {};
+    alignas(64) int count[kLanes] = {};
+    alignas(64) int64_t first[kLanes] = {};
+    for (int l = 0; l < seg.lanes; ++l) value[l] = perLane[l], count[l] = seg.count[l], first[l] = seg.first[l];
+    for (int i = 0; i < seg.span; ++i) {
+        float* out = sum + i * kLanes;
+#pragma omp simd
+        for (int l = 0; l < kLanes; ++l) {
+            const bool on = i < count[l] && first[l] + i != 0;
+            out[l] += on ? w * value[l] : 0.0f;
+        }
+    }
+}
+
+}  // namespace ibatm
