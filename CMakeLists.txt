@@ -44,8 +44,9 @@ target_compile_options(ibatm_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshado
   # GCC 12 reports std::string concatenation as overlapping memcpy (GCC bug 105329).
   $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-restrict>
   # GCC 12's own AVX-512 headers start vectors as _mm512_undefined_*() and then warn
-  # that they may be used uninitialised (GCC bug 105593, fixed in 13).
-  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>)
+  # that they are (or may be) used uninitialised (GCC bug 105593, fixed in 13).
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-maybe-uninitialized>
+  $<$<AND:$<CXX_COMPILER_ID:GNU>,$<VERSION_LESS:$<CXX_COMPILER_VERSION>,13>>:-Wno-uninitialized>)
 
 add_library(ibatm_options INTERFACE)
 if(IBATM_NATIVE)
