@@ -1,14 +1,16 @@
 /// @file render_kernel.h
-/// @brief The fast path (SPEC §3–4, MODEL.md §5): packets of adjacent rays, in segments.
+/// @brief The fast path (SPEC §3–4, MODEL.md §5): packets of neighbouring rays, in segments.
 ///
-/// Up to kPacket adjacent rays of an image row are marched together, one segment of
-/// up to Segment::kCapacity samples at a time. Sampling runs across the rays of the
-/// packet (their samples are neighbours in the volume, so the gathers stay in cache);
-/// then each ray's segment is classified, its active measures add w·δ for the whole
-/// segment (one virtual call per measure and segment, none per sample), and it is
-/// composited in one tight loop, with the ray's state carried to its next segment.
-/// The sampler is a template parameter (DenseSampler, VdbField::Sampler) so sampling
-/// inlines; the mode is chosen per segment, never per sample.
+/// Up to kPacket rays of a 4 × 4 block of pixels are marched together (lanes), one
+/// segment of up to Segment::kCapacity samples at a time, each lane from its own next
+/// sample (after whatever it could skip). Sampling runs across the lanes (their samples
+/// are neighbours in the volume, so the gathers stay in cache, with the block's corner
+/// lanes prefetched ahead); then the segments are classified, the active measures add
+/// w·δ (across the lanes at once when every measure has a lane path, else one virtual
+/// call per measure and ray segment, none per sample), and composited in a lock-step
+/// loop, each ray's state carried to its next segment. The sampler is a template
+/// parameter (DenseSampler, VdbField::Sampler) so sampling inlines; the mode is chosen
+/// per segment, never per sample.
 #pragma once
 
 #include "core/camera.h"
