@@ -13,14 +13,26 @@
 
 namespace ibatm {
 
+/// Each lane's rows and start, padded to kLanes so the loops run over every lane.
+struct LaneRows {
+    static constexpr int kLanes = LaneSegments::kLanes;
+    alignas(64) int count[kLanes] = {};
+    alignas(64) int64_t first[kLanes] = {};
+    explicit LaneRows(const LaneSegments& seg)
+    {
+        for (int l = 0; l < seg.lanes; ++l) count[l] = seg.count[l], first[l] = seg.first[l];
+    }
+};
+
 /// Running-maximum measures: δ = max(0, v − max before), v from `block` (s or g).
 inline void laneMaxDeltas(const float* block, const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
 {
     constexpr int kLanes = LaneSegments::kLanes;
+    const LaneRows rows(seg);
+    const int* count = rows.count;
+    const int64_t* first = rows.first;
     alignas(64) float runMax[kLanes] = {};
-    alignas(64) int count[kLanes] = {};
-    alignas(64) int64_t first[kLanes] = {};
-    for (int l = 0; l < seg.lanes; ++l) runMax[l] = st[l]->v[0], count[l] = seg.count[l], first[l] = seg.first[l];
+    for (int l = 0; l < seg.lanes; ++l) runMax[l] = st[l]->v[0];
     for (int i = 0; i < seg.span; ++i) {
         const float* x = block + i * kLanes;
         float* out = sum + i * kLanes;
@@ -44,10 +56,11 @@ inline void lanePreviousDeltas(const float* block, const LaneSegments& seg, floa
                                float* sum, Delta delta)
 {
     constexpr int kLanes = LaneSegments::kLanes;
+    const LaneRows rows(seg);
+    const int* count = rows.count;
+    const int64_t* first = rows.first;
     alignas(64) float previous[kLanes] = {};
-    alignas(64) int count[kLanes] = {};
-    alignas(64) int64_t first[kLanes] = {};
-    for (int l = 0; l < seg.lanes; ++l) previous[l] = st[l]->v[0], count[l] = seg.count[l], first[l] = seg.first[l];
+    for (int l = 0; l < seg.lanes; ++l) previous[l] = st[l]->v[0];
     for (int i = 0; i < seg.span; ++i) {
         const float* x = block + i * kLanes;
         float* out = sum + i * kLanes;
@@ -66,10 +79,11 @@ inline void lanePreviousDeltas(const float* block, const LaneSegments& seg, floa
 inline void laneConstantDeltas(const float* perLane, const LaneSegments& seg, float w, float* sum)
 {
     constexpr int kLanes = LaneSegments::kLanes;
+    const LaneRows rows(seg);
+    const int* count = rows.count;
+    const int64_t* first = rows.first;
     alignas(64) float value[kLanes] = {};
-    alignas(64) int count[kLanes] = {};
-    alignas(64) int64_t first[kLanes] = {};
-    for (int l = 0; l < seg.lanes; ++l) value[l] = perLane[l], count[l] = seg.count[l], first[l] = seg.first[l];
+    for (int l = 0; l < seg.lanes; ++l) value[l] = perLane[l];
     for (int i = 0; i < seg.span; ++i) {
         float* out = sum + i * kLanes;
 #pragma omp simd
