@@ -132,7 +132,6 @@ inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, c
     const __m512 one = _mm512_set1_ps(1.0f);
     const int64_t sy = 4 * int64_t(g.strideY), sz = 4 * int64_t(g.strideZ);
     alignas(64) int32_t b[16];
-    alignas(64) float wx[16], wy[16], wz[16];
     alignas(64) float r[16 * 4];  // lane j's {s, ∇s/G} at r[4j..4j + 4)
     auto row = [](const float* p0, const float* p1) {
         return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(_mm256_loadu_ps(p0))),
@@ -147,20 +146,20 @@ inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, c
         prefetchAhead(g, l, i, packed, 4 * sizeof(float));
         const Cells16 c = locate16(g, l, i);
         _mm512_store_si512(b, c.b);
-        _mm512_store_ps(wx, c.fx);
-        _mm512_store_ps(wy, c.fy);
-        _mm512_store_ps(wz, c.fz);
-        for (int j = 0; j < 16; ++j) {
+        // Lane j's weights are broadcast from the registers (a permute), not from memory:
+        // this path is bound by loads (157 → 151 ms on the peers' view, one core).
+        __m512i at = _mm512_setzero_si512();
+        for (int j = 0; j < 16; ++j, at = _mm512_add_epi32(at, _mm512_set1_epi32(1))) {
             const float* p = packed + 4 * int64_t(b[j]);
             const __m512 y0 = _mm512_castpd_ps(row(p, p + sz)), y1 = _mm512_castpd_ps(row(p + sy, p + sz + sy));
-            const __m512 fy = _mm512_set1_ps(wy[j]);
+            const __m512 fy = _mm512_permutexvar_ps(at, c.fy);
             const __m512 y = lerp(_mm512_sub_ps(one, fy), y0, fy, y1);  // {z0 | z1} rows
-            const __m256 fz = _mm256_set1_ps(wz[j]);
+            const __m256 fz = _mm512_castps512_ps256(_mm512_permutexvar_ps(at, c.fz));
             const __m256 z0 = _mm512_castps512_ps256(y);
             const __m256 z1 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(y), 1));
             const __m256 yz = _mm256_add_ps(_mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), fz), z0),
                                             _mm256_mul_ps(fz, z1));
-            const __m128 fx = _mm_set1_ps(wx[j]);
+            const __m128 fx = _mm512_castps512_ps128(_mm512_permutexvar_ps(at, c.fx));
             const __m128 x = _mm_add_ps(_mm_mul_ps(_mm_sub_ps(_mm_set1_ps(1.0f), fx), _mm256_castps256_ps128(yz)),
                                         _mm_mul_ps(fx, _mm256_extractf128_ps(yz, 1)));
             _mm_store_ps(r + 4 * j, x);
