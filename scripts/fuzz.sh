@@ -4,7 +4,8 @@
 #
 #   bash scripts/fuzz.sh [SECONDS_PER_TARGET] [TARGET...]     # default 300 s; raw nrrd config
 #
-# Corpora grow in build-fuzz/corpus/<target>/ (seeded from tests/fuzz/corpus/<target>/).
+# Corpora grow in build-fuzz/corpus/<target>/ (seeded from tests/fuzz/corpus/config/ and,
+# for raw and nrrd, from inputs built in code: tests/fuzz/seeds.h).
 # Every crash, timeout, leak or OOM input is copied to tests/regression/fuzz/<target>/,
 # where ibatm_regression_tests (FuzzReplay.*) replays it in the normal suite: fix the
 # finding, keep the input. A summary line per target (runs, seconds, findings) is
@@ -22,7 +23,7 @@ if [ ! -f build-fuzz/CMakeCache.txt ]; then
   cmake -S . -B build-fuzz -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCMAKE_CXX_COMPILER="$cxx" \
     -DIBATM_BUILD_FUZZERS=ON -DIBATM_BUILD_TESTS=OFF >/dev/null
 fi
-cmake --build build-fuzz -j "${IBATM_JOBS:-2}" --target "${targets[@]/#/ibatm_fuzz_}"
+cmake --build build-fuzz -j "${IBATM_JOBS:-2}" --target "${targets[@]/#/ibatm_fuzz_}" ibatm_fuzz_write_seeds
 
 export ASAN_OPTIONS=${ASAN_OPTIONS:-detect_leaks=1}
 export UBSAN_OPTIONS=${UBSAN_OPTIONS:-print_stacktrace=1:halt_on_error=1}
@@ -33,7 +34,9 @@ for t in "${targets[@]}"; do
   keep=tests/regression/fuzz/$t
   rm -rf "$artifacts"  # earlier findings are already kept in $keep
   mkdir -p "$corpus" "$artifacts" "$keep"
+  # Seeds: the config target's YAML files; the volume targets' inputs built in code.
   cp -n tests/fuzz/corpus/"$t"/* "$corpus"/ 2>/dev/null || true
+  build-fuzz/tests/fuzz/ibatm_fuzz_write_seeds "$t" "$corpus"
   log=build-fuzz/fuzz_$t.log
   echo "fuzz: $t for ${seconds}s (log $log)"
   # -timeout: one input may take at most 10 s; -rss_limit_mb: an input that needs more

@@ -8,3 +8,8 @@ foreach(src ${fuzz_srcs})
   target_include_directories(ibatm_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_options(ibatm_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
+
+# The raw and NRRD seed corpora, built in code (fuzz/seeds.h) rather than kept as files.
+add_executable(ibatm_fuzz_write_seeds write_seeds.cpp)
+target_link_libraries(ibatm_fuzz_write_seeds PRIVATE ZLIB::ZLIB ibatm_warnings)
+target_include_directories(ibatm_fuzz_write_seeds PRIVATE ${PROJECT_SOURCE_DIR}/tests)
