@@ -528,7 +528,8 @@ private:
     float exponentOf(int r) const { return float(mRays[r]->stepWorld / mMinSpacing); }
 
     /// The grey ramp's opacity of a sample (SPEC §3), written so that it vectorises:
-    /// the thresholds, then clamp(s · scale, 0, 1) as std::clamp rounds it.
+    /// the thresholds (TransferFunction::thresholdWindow), then clamp(s · scale, 0, 1)
+    /// as std::clamp rounds it.
     struct GreyRamp {
         float scale, ilo, ihi, glo, ghi;
         float opacity(float s, float g) const
@@ -542,9 +543,8 @@ private:
     };
     GreyRamp greyRamp() const
     {
-        const TransferFunction& tf = mSettings.transfer;
-        return {float(tf.opacityScale), float(tf.intensityLo), float(tf.intensityHi), float(tf.gradientLo),
-                float(tf.gradientHi)};
+        const TransferFunction::Window w = mSettings.transfer.thresholdWindow();
+        return {float(mSettings.transfer.opacityScale), float(w.sLo), float(w.sHi), float(w.gLo), float(w.gHi)};
     }
 
     /// Corrected opacity and premultiplied colour of every sample of the block (only

@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 namespace ibatm {
@@ -68,11 +69,24 @@ struct TransferFunction {
         return a;
     }
 
+    /// The thresholds as applied (inclusive), where a bound at an end of [0, 1] is ±∞:
+    /// it cuts nothing, not even a sample that interpolation rounds past the data range
+    /// (s = 1 + 2^-52 between voxels of 1, which a bound of 1 would drop).
+    struct Window {
+        double sLo, sHi, gLo, gHi;
+    };
+    Window thresholdWindow() const
+    {
+        constexpr double inf = std::numeric_limits<double>::infinity();
+        return {intensityLo > 0.0 ? intensityLo : -inf, intensityHi < 1.0 ? intensityHi : inf,
+                gradientLo > 0.0 ? gradientLo : -inf, gradientHi < 1.0 ? gradientHi : inf};
+    }
+
     template <class Real>
     bool passesThresholds(Real s, Real g) const
     {
-        return s >= Real(intensityLo) && s <= Real(intensityHi) && g >= Real(gradientLo) &&
-               g <= Real(gradientHi);
+        const Window w = thresholdWindow();
+        return s >= Real(w.sLo) && s <= Real(w.sHi) && g >= Real(w.gLo) && g <= Real(w.gHi);
     }
 };
 

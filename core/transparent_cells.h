@@ -26,8 +26,8 @@ namespace ibatm {
 /// Whether every sample with s ∈ [sMin, sMax] and g ≤ gMax gets opacity 0 (SPEC §3).
 inline bool transparentRange(const TransferFunction& tf, float sMin, float sMax, float gMax)
 {
-    if (sMax < float(tf.intensityLo) || sMin > float(tf.intensityHi)) return true;
-    if (tf.cutsGradient() && gMax < float(tf.gradientLo)) return true;
+    const TransferFunction::Window w = tf.thresholdWindow();
+    if (sMax < float(w.sLo) || sMin > float(w.sHi) || gMax < float(w.gLo)) return true;
     return tf.maxOpacity(sMin, sMax) == 0.0;
 }
 

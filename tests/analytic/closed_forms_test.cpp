@@ -1,6 +1,7 @@
 // Closed forms of the model (SPEC §4, MODEL.md §5) that any correct renderer meets,
 // checked on both render paths.
 #include "common/test_volumes.h"
+#include "core/camera.h"
 #include "core/renderer.h"
 
 #include <gtest/gtest.h>
@@ -76,6 +77,40 @@ TEST(ClosedForms, UniformSlabUnderDvr)
             EXPECT_NEAR(r.image.pixels[p + 0], s * alpha, path.tolerance) << path.name;
         }
     }
+}
+
+TEST(ClosedForms, SamplesBetweenVoxelsOfOneAreOpaque)
+{
+    // Two planes of voxels at 1 (x = 15, 16) in a volume of 0: every sample between them
+    // interpolates to 1, which trilinear rounding can make 1 + 1 ulp in either path. With
+    // opacity_scale 1 such a sample has α_src = 1 — the default threshold window must not
+    // drop it — so every ray that crosses the slab (an x-step < 1 puts a sample in it)
+    // ends with α = 1.
+    Volume vol = makeVolume({32, 24, 20}, [](int64_t i, int64_t, int64_t) { return i == 15 || i == 16 ? 1.0f : 0.0f; });
+    RenderSettings settings;
+    settings.camera.type = CameraSettings::Type::Orbit;
+    settings.camera.azimuth = 17, settings.camera.elevation = 11;
+    settings.camera.width = settings.camera.height = 64;
+    settings.sampling.step = 0.9;
+    settings.compositing.mode = Mode::Dvr;
+    const auto camera = makeCamera(settings.camera, settings.sampling, vol.geometry());
+    int crossing = 0;
+    for (const Path& path : kPaths) {
+        const RenderResult r = path.render(vol, settings);
+        for (int y = 0; y < 64; ++y)
+            for (int x = 0; x < 64; ++x) {
+                const RaySamples ray = camera->ray(x, y);
+                bool crosses = false;
+                for (int64_t k = 0; k < ray.count && !crosses; ++k) {
+                    const auto p = ray.position(double(k));
+                    crosses = p[0] > 15.0 && p[0] < 16.0 && p[1] > 0 && p[1] < 23 && p[2] > 0 && p[2] < 19;
+                }
+                if (!crosses) continue;
+                ++crossing;
+                EXPECT_NEAR(r.image.at(x, y, 3), 1.0, 1e-6) << path.name << " pixel " << x << ", " << y;
+            }
+    }
+    EXPECT_GT(crossing, 1000);
 }
 
 TEST(ClosedForms, OpacityCorrectionKeepsTheSlabAlpha)

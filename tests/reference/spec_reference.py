@@ -145,7 +145,10 @@ class TransferFunction:
         else:
             a = np.clip(np.interp(s, self.points[:, 0], self.points[:, 4]) * self.scale,
                         0.0, 1.0)
-        cut = (s < self.ilo) | (s > self.ihi) | (g < self.glo) | (g > self.ghi)
+        # A bound at an end of [0, 1] cuts nothing (MODEL.md §3): interpolation may round
+        # s an ulp past the data range.
+        cut = ((self.ilo > 0) & (s < self.ilo)) | ((self.ihi < 1) & (s > self.ihi)) | \
+              ((self.glo > 0) & (g < self.glo)) | ((self.ghi < 1) & (g > self.ghi))
         return np.where(cut, 0.0, a)
 
 
