@@ -15,7 +15,9 @@
 /// depend on whether gradients are sampled too.
 #pragma once
 
+#include "core/dense_sampler_avx2.h"
 #include "core/dense_sampler_avx512.h"
+#include "core/lane_grid.h"
 #include "core/volume.h"
 
 #include <algorithm>
@@ -86,9 +88,29 @@ public:
             avx512::valuesAcross16(laneGrid(), lanes16(l), n, out);
             return;
         }
+#elif defined(__AVX2__)
+        if (mStride[0] == 1) {
+            valuesAcrossAvx2(l, n, out);
+            return;
+        }
 #endif
         valuesAcrossPortable(l, n, out);
     }
+
+#if defined(__AVX2__)
+    /// The AVX2 lane loop (valuesAcross without AVX-512), callable on any AVX2 build so
+    /// that it is tested where AVX-512 is present too. Needs an x stride of 1.
+    void valuesAcrossAvx2(const Lanes& l, int n, float* __restrict out) const
+    {
+        const auto half = [&](int h) {
+            const int o = 8 * h;
+            return avx2::loadLanes8(l.bx + o, l.by + o, l.bz + o, l.dx + o, l.dy + o, l.dz + o, l.k + o);
+        };
+        avx2::valuesAcross16(laneGrid(), half(0), half(1), n, out);
+    }
+    /// Whether valuesAcrossAvx2 applies (an x axis of more than one voxel).
+    bool supportsAvx2Lanes() const { return mStride[0] == 1; }
+#endif
 
     /// The lane loop in portable C++ (auto-vectorised): the reference for the SIMD path.
     void valuesAcrossPortable(const Lanes& l, int n, float* __restrict out) const
@@ -152,12 +174,12 @@ public:
 
 
 private:
-#if defined(__AVX512F__)
-    avx512::LaneGrid laneGrid() const
+    LaneGrid laneGrid() const
     {
         return {mValues, {mMax[0], mMax[1], mMax[2]}, {mCellMax[0], mCellMax[1], mCellMax[2]}, int32_t(mStride[1]),
                 int32_t(mStride[2])};
     }
+#if defined(__AVX512F__)
     static avx512::Lanes16 lanes16(const Lanes& l) { return avx512::loadLanes(l.bx, l.by, l.bz, l.dx, l.dy, l.dz, l.k); }
 #endif
 

@@ -13,20 +13,14 @@
 
 #if defined(__AVX512F__)
 
+#include "core/lane_grid.h"
+
 #include <immintrin.h>
 
 #include <cstdint>
 #include <initializer_list>
 
 namespace ibatm::avx512 {
-
-/// What the lane loop needs of a DenseSampler with an x stride of 1.
-struct LaneGrid {
-    const float* values;
-    float max[3];
-    int32_t cellMax[3];
-    int32_t strideY, strideZ;
-};
 
 /// The 16 lanes' positions (DenseSampler::Lanes), in registers.
 struct Lanes16 {

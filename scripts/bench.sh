@@ -17,6 +17,10 @@ bash scripts/setup.sh
 cmake -S . -B build-bench -G Ninja -DCMAKE_BUILD_TYPE=Release -DIBATM_BUILD_BENCHMARKS=ON \
   -DIBATM_BUILD_TESTS=OFF >/dev/null
 cmake --build build-bench -j "$(nproc)" --target ibatm_bench_render ibatm
+# The same benchmark built for AVX2 without AVX-512 (the lane loops' AVX2 path).
+cmake -S . -B build-bench-avx2 -G Ninja -DCMAKE_BUILD_TYPE=Release -DIBATM_BUILD_BENCHMARKS=ON \
+  -DIBATM_BUILD_TESTS=OFF -DIBATM_NATIVE=OFF -DCMAKE_CXX_FLAGS=-march=x86-64-v3 >/dev/null
+cmake --build build-bench-avx2 -j "$(nproc)" --target ibatm_bench_render
 
 # --- the peers' volume and kernels ---------------------------------------------------
 if [ ! -f "$work/ml256_f32.raw" ]; then
@@ -46,6 +50,9 @@ fi
 IBATM_DATA=${IBATM_DATA:-$root/../shared/data} build-bench/ibatm_bench_render \
   --benchmark_out="$work/ibatm.json" --benchmark_out_format=json >/dev/null
 
+build-bench-avx2/ibatm_bench_render --benchmark_filter='^run/(dvr|mip|ibatm_max_intensity|ibatm_max_intensity_max_gradient)/' \
+  --benchmark_out="$work/ibatm_avx2.json" --benchmark_out_format=json >/dev/null
+
 /usr/bin/python3 experiments/benchmarks/bench_report.py "$work/peers.jsonl" "$work/ibatm.json" \
-  "$out/latest.md" "$out/latest.json"
+  "$out/latest.md" "$out/latest.json" "$work/ibatm_avx2.json"
 echo "wrote $out/latest.md"

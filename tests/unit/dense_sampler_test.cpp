@@ -1,5 +1,5 @@
-// The lane samplers of core/dense_sampler.h: the SIMD path gives the portable path's
-// bits, values with and without gradients agree bit for bit, and both match a float64
+// The lane samplers of core/dense_sampler.h: the SIMD paths (AVX-512, AVX2) give the
+// portable path's bits, values with and without gradients agree bit for bit, and both match a float64
 // trilinear interpolation of the voxels on random volumes and positions.
 #include "core/dense_sampler.h"
 #include "core/generators.h"
@@ -80,6 +80,17 @@ TEST_P(DenseSamplerLanes, SimdPortableGradientAndFloat64PathsAgree)
         const Lanes l = randomLanes(dims, rng);
         sampler.valuesAcross(l, kN, simd);
         sampler.valuesAcrossPortable(l, kN, portable);
+#if defined(__AVX2__)
+        // The AVX2 loop, which only CPUs without AVX-512 take, is held to the same bits.
+        if (sampler.supportsAvx2Lanes()) {
+            alignas(64) float avx2[kN * Lanes::kMax];
+            sampler.valuesAcrossAvx2(l, kN, avx2);
+            for (int i = 0; i < kN; ++i)
+                for (int r = 0; r < l.count; ++r)
+                    ASSERT_EQ(std::memcmp(&avx2[i * Lanes::kMax + r], &portable[i * Lanes::kMax + r], 4), 0)
+                        << "AVX2, lane " << r << " sample " << i;
+        }
+#endif
         sampler.valuesAndGradientsAcross(l, kN, s, gx, gy, gz);
         sampler.valuesAndGradientsAcrossPortable(l, kN, ps, pgx, pgy, pgz);
         for (int i = 0; i < kN; ++i)

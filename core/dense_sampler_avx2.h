@@ -1,0 +1,132 @@
+/// @file dense_sampler_avx2.h
+/// @brief AVX2 trilinear sampling of 16 lanes (two halves of 8), two x-neighbours per
+/// gathered element.
+///
+/// For CPUs with AVX2 but not AVX-512. GCC does not turn the portable lane loop
+/// (DenseSampler::valuesAcrossPortable) into AVX2 gathers under its generic tuning, so
+/// a build for such a machine sampled one lane at a time: 163 ms for the peers' view
+/// on one core of this machine, 2.3 times the AVX-512 path (results/bench/README.md).
+/// As there, each corner pair {v[b], v[b + 1]} is one 64-bit element of a gather, the
+/// corner lanes of the 4 × 4 pixel block are prefetched a few samples ahead, and the
+/// arithmetic is the portable path's, operation for operation (no FMA), so all three
+/// give the same bits (tests/unit/dense_sampler_test.cpp).
+#pragma once
+
+#if defined(__AVX2__)
+
+#include "core/lane_grid.h"
+
+#include <immintrin.h>
+
+#include <cstdint>
+#include <initializer_list>
+
+namespace ibatm::avx2 {
+
+/// Eight lanes' positions (half of DenseSampler::Lanes), in registers.
+struct Lanes8 {
+    __m256 bx, by, bz, dx, dy, dz;
+    __m256i k;
+};
+
+inline Lanes8 loadLanes8(const float* bx, const float* by, const float* bz, const float* dx, const float* dy,
+                         const float* dz, const int32_t* k)
+{
+    return {_mm256_loadu_ps(bx), _mm256_loadu_ps(by), _mm256_loadu_ps(bz), _mm256_loadu_ps(dx),
+            _mm256_loadu_ps(dy), _mm256_loadu_ps(dz), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(k))};
+}
+
+/// A row of 8 samples located: lower-corner voxel offsets and fractions.
+struct Cells8 {
+    __m256i b;
+    __m256 fx, fy, fz;
+};
+
+/// Sample i of eight lanes, clamped to the box: the portable DenseSampler::locate.
+[[gnu::always_inline]] inline Cells8 locate8(const LaneGrid& g, const Lanes8& l, int i)
+{
+    const __m256 u = _mm256_cvtepi32_ps(_mm256_add_epi32(l.k, _mm256_set1_epi32(i)));
+    auto axis = [&](__m256 b, __m256 d, int a, __m256i& cell) {
+        const __m256 p = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(b, _mm256_mul_ps(u, d)), _mm256_setzero_ps()),
+                                       _mm256_set1_ps(g.max[a]));
+        cell = _mm256_min_epi32(_mm256_cvttps_epi32(p), _mm256_set1_epi32(g.cellMax[a]));
+        return _mm256_sub_ps(p, _mm256_cvtepi32_ps(cell));
+    };
+    Cells8 c;
+    __m256i ix, iy, iz;
+    c.fx = axis(l.bx, l.dx, 0, ix);
+    c.fy = axis(l.by, l.dy, 1, iy);
+    c.fz = axis(l.bz, l.dz, 2, iz);
+    c.b = _mm256_add_epi32(ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(g.strideY)),
+                                                _mm256_mullo_epi32(iz, _mm256_set1_epi32(g.strideZ))));
+    return c;
+}
+
+/// wa·a + wb·c, multiplied and added separately (the portable path's rounding).
+[[gnu::always_inline]] inline __m256 lerp(__m256 wa, __m256 a, __m256 wb, __m256 c)
+{
+    return _mm256_add_ps(_mm256_mul_ps(wa, a), _mm256_mul_ps(wb, c));
+}
+
+/// s at a located row of 8 samples: the four corner pairs as 64-bit gathers (two of
+/// four per pair), split into x-low and x-high corners, interpolated in y, z, then x.
+[[gnu::always_inline]] inline __m256 valueRow8(const LaneGrid& g, const Cells8& c)
+{
+    const double* pairsAt = reinterpret_cast<const double*>(g.values);
+    auto pairs = [&](__m256i at, __m256& lo, __m256& hi) {
+        // {v[b0], v[b0 + 1], v[b1], v[b1 + 1] | v[b2], …} for lanes 0–3, then 4–7.
+        const __m256 p0 = _mm256_castpd_ps(_mm256_i32gather_pd(pairsAt, _mm256_castsi256_si128(at), 4));
+        const __m256 p1 = _mm256_castpd_ps(_mm256_i32gather_pd(pairsAt, _mm256_extracti128_si256(at, 1), 4));
+        // Lanes {0, 1, 4, 5 | 2, 3, 6, 7}, then the 64-bit blocks back in lane order.
+        const __m256 even = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(2, 0, 2, 0));
+        const __m256 odd = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
+        lo = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(even), _MM_SHUFFLE(3, 1, 2, 0)));
+        hi = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(odd), _MM_SHUFFLE(3, 1, 2, 0)));
+    };
+    const __m256 one = _mm256_set1_ps(1.0f);
+    const __m256i sY = _mm256_set1_epi32(g.strideY), sZ = _mm256_set1_epi32(g.strideZ);
+    __m256 v00, w00, v10, w10, v01, w01, v11, w11;  // v: x-low, w: x-high; yz suffix
+    pairs(c.b, v00, w00);
+    pairs(_mm256_add_epi32(c.b, sY), v10, w10);
+    pairs(_mm256_add_epi32(c.b, sZ), v01, w01);
+    pairs(_mm256_add_epi32(c.b, _mm256_add_epi32(sZ, sY)), v11, w11);
+    const __m256 gx = _mm256_sub_ps(one, c.fx), gy = _mm256_sub_ps(one, c.fy), gz = _mm256_sub_ps(one, c.fz);
+    const __m256 a0 = lerp(gy, v00, c.fy, v10), a1 = lerp(gy, v01, c.fy, v11);
+    const __m256 b0 = lerp(gy, w00, c.fy, w10), b1 = lerp(gy, w01, c.fy, w11);
+    const __m256 xa = lerp(gz, a0, c.fz, a1), xb = lerp(gz, b0, c.fz, b1);
+    return lerp(gx, xa, c.fx, xb);
+}
+
+/// Samples ahead on the rays whose voxels are prefetched (as in the AVX-512 path).
+inline constexpr int kPrefetchAhead = 8;
+
+/// Prefetches the four corner rows of lanes j and j + 3 of a half at sample i + ahead:
+/// lanes 0 and 3 of the first half, 4 and 7 of the second are the 4 × 4 block's corners.
+[[gnu::always_inline]] inline void prefetchCorners(const LaneGrid& g, const Lanes8& l, int i, int j)
+{
+    alignas(32) int32_t ahead[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(ahead), locate8(g, l, i + kPrefetchAhead).b);
+    const int64_t sy = g.strideY, sz = g.strideZ;
+    for (const int lane : {j, j + 3}) {
+        const float* p = g.values + ahead[lane];
+        _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(p + sy), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(p + sz), _MM_HINT_T0);
+        _mm_prefetch(reinterpret_cast<const char*>(p + sy + sz), _MM_HINT_T0);
+    }
+}
+
+/// out[i·16 + r] = s at lane r's sample i, i < n, for the 16 lanes lo (0–7) and hi (8–15).
+inline void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* out)
+{
+    for (int i = 0; i < n; ++i) {
+        prefetchCorners(g, lo, i, 0);
+        prefetchCorners(g, hi, i, 4);
+        _mm256_storeu_ps(out + i * 16, valueRow8(g, locate8(g, lo, i)));
+        _mm256_storeu_ps(out + i * 16 + 8, valueRow8(g, locate8(g, hi, i)));
+    }
+}
+
+}  // namespace ibatm::avx2
+
+#endif
