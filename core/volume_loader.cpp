@@ -1,5 +1,6 @@
 /// @file volume_loader.cpp
 /// @brief Volume accessors and loadVolume(): the `volume` map of a config to a field.
+#include "core/checksum.h"
 #include "core/errors.h"
 #include "core/generators.h"
 #include "core/macro_grid.h"
@@ -52,30 +53,6 @@ void Volume::buildMacroGrid()
 namespace {
 
 namespace fs = std::filesystem;
-
-/// FNV-1a (64-bit) of the files' bytes, one after another: cheap, dependency-free, and
-/// enough to tell two inputs apart in provenance (not a cryptographic digest).
-std::string checksumFiles(const std::vector<std::string>& files)
-{
-    uint64_t h = 0xcbf29ce484222325ull;
-    std::vector<char> buf(1 << 20);
-    for (const auto& f : files) {
-        std::ifstream in(f, std::ios::binary);
-        if (!in) throw IoError(f, "cannot open for reading");
-        while (in) {
-            in.read(buf.data(), std::streamsize(buf.size()));
-            const std::streamsize n = in.gcount();
-            for (std::streamsize i = 0; i < n; ++i) {
-                h ^= uint64_t(static_cast<unsigned char>(buf[size_t(i)]));
-                h *= 0x100000001b3ull;
-            }
-        }
-        if (in.bad()) throw IoError(f, "read failed");
-    }
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-    return std::string("fnv1a64:") + hex;
-}
 
 /// An optional list of 3 numbers; `positive` also requires each > 0.
 std::optional<std::array<double, 3>> readTriple(ParamDict& v, const std::string& key, bool positive)

@@ -542,7 +542,7 @@ RunSummary runExperiment(const RunOptions& options)
         p.resolved = dict.resolved();
         p.volumeNode = vc.root["volume"];
         p.volumeKey = emitYaml(p.volumeNode) + "\nbase: " + spec.baseDir;
-        p.hash = fnv1a64(emitYaml(p.resolved) + "\n" + p.volumeKey);
+        p.hash = fnv1a64(emitYaml(p.resolved) + "\n" + p.volumeKey + "\nexecutable: " + executableChecksum());
         p.dir = (fs::path(summary.outDir) / v.name).string();
         for (const auto& a : v.assignments) p.params[a.key] = paramText(a.value);
         byName[v.name] = prepared.size();

@@ -1,5 +1,7 @@
 #include "experiments/provenance.h"
 
+#include "core/checksum.h"
+
 #include <OpenImageIO/oiioversion.h>
 #include <Eigen/Core>
 #include <openvdb/version.h>
@@ -94,6 +96,7 @@ void writeBuildAndMachine(JsonWriter& json)
     json.field("build_type", IBATM_BUILD_TYPE);
     json.field("cxx_flags", IBATM_CXX_FLAGS);
     json.field("cxx_standard", int64_t(__cplusplus));
+    json.field("executable", executableChecksum());
     json.endObject();
 
     json.key("libraries").beginObject();
@@ -128,16 +131,16 @@ std::string utcNow()
     return buf;
 }
 
-std::string fnv1a64(const std::string& text)
+const std::string& executableChecksum()
 {
-    uint64_t h = 0xcbf29ce484222325ull;
-    for (const char c : text) {
-        h ^= uint64_t(static_cast<unsigned char>(c));
-        h *= 0x100000001b3ull;
-    }
-    char hex[17];
-    std::snprintf(hex, sizeof hex, "%016llx", static_cast<unsigned long long>(h));
-    return std::string("fnv1a64:") + hex;
+    static const std::string kChecksum = [] {
+        try {
+            return checksumFiles({"/proc/self/exe"});
+        } catch (const std::exception&) {
+            return std::string();  // not Linux, or unreadable: results carry no code identity
+        }
+    }();
+    return kChecksum;
 }
 
 std::string sourceDir() { return IBATM_SOURCE_DIR; }

@@ -6,6 +6,7 @@
 /// (baked in by experiments/CMakeLists.txt), the library versions, and the machine.
 #pragma once
 
+#include "core/checksum.h"
 #include "experiments/json_writer.h"
 
 #include <string>
@@ -26,8 +27,10 @@ void writeBuildAndMachine(JsonWriter& json);
 /// The current UTC time as ISO 8601 ("2024-05-01T12:00:00Z").
 std::string utcNow();
 
-/// FNV-1a 64 of a text, as "fnv1a64:<16 hex digits>" (the form VolumeStats::checksum has).
-std::string fnv1a64(const std::string& text);
+/// The running executable's bytes (FNV-1a of /proc/self/exe), "" where unreadable: the
+/// identity of the renderer, so that results cached by config hash are redone after
+/// any rebuild that changes the code, and kept after one that does not.
+const std::string& executableChecksum();
 
 /// The folder of the ibatm sources this binary was built from (for the plot script).
 std::string sourceDir();

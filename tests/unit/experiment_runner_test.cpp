@@ -1,6 +1,7 @@
 // `ibatm run` in-process (experiments/experiment_runner.h) on tiny built-in volumes:
 // resume after an interruption, metrics.csv integrity, failing variants, config errors
 // that name file:line:key, and the data-root fallback.
+#include "core/checksum.h"
 #include "experiments/experiment.h"
 #include "experiments/experiment_runner.h"
 
@@ -107,6 +108,10 @@ TEST_F(ExperimentRun, WritesEveryFileAndACompleteTable)
     EXPECT_EQ(resolved["compositing"]["weights"]["max_intensity"].as<double>(), 1.0);
     EXPECT_EQ(resolved["volume"]["generator"].as<std::string>(), "sphere");
     EXPECT_TRUE(resolved["tonemap"]["gamma"].IsDefined());
+    // Provenance names the renderer by its bytes, which the config hashes include, so a
+    // rebuilt renderer does not pass off old images as its own.
+    const YAML::Node prov = YAML::LoadFile((mDir / "results" / "tiny" / "provenance.json").string());
+    EXPECT_EQ(prov["build"]["executable"].as<std::string>(), checksumFiles({"/proc/self/exe"}));
 }
 
 TEST_F(ExperimentRun, ResumesWithoutRecomputingOrDuplicating)
