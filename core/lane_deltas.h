@@ -13,14 +13,17 @@
 
 namespace ibatm {
 
-/// Each lane's rows and start, padded to kLanes so the loops run over every lane.
+/// Each lane's rows and the row where its ray starts, padded to kLanes so the loops run
+/// over every lane: start[l] = 0 when the segment starts the ray, else −1 (no row). In
+/// 32 bits, like count, so the loops compare lanes without 64-bit vectors.
 struct LaneRows {
     static constexpr int kLanes = LaneSegments::kLanes;
-    alignas(64) int count[kLanes] = {};
-    alignas(64) int64_t first[kLanes] = {};
+    alignas(64) int32_t count[kLanes] = {};
+    alignas(64) int32_t start[kLanes];
     explicit LaneRows(const LaneSegments& seg)
     {
-        for (int l = 0; l < seg.lanes; ++l) count[l] = seg.count[l], first[l] = seg.first[l];
+        for (int l = 0; l < kLanes; ++l) start[l] = -1;
+        for (int l = 0; l < seg.lanes; ++l) count[l] = seg.count[l], start[l] = seg.first[l] == 0 ? 0 : -1;
     }
 };
 
@@ -29,8 +32,8 @@ inline void laneMaxDeltas(const float* block, const LaneSegments& seg, float w, 
 {
     constexpr int kLanes = LaneSegments::kLanes;
     const LaneRows rows(seg);
-    const int* count = rows.count;
-    const int64_t* first = rows.first;
+    const int32_t* count = rows.count;
+    const int32_t* start = rows.start;
     alignas(64) float runMax[kLanes] = {};
     for (int l = 0; l < seg.lanes; ++l) runMax[l] = st[l]->v[0];
     for (int i = 0; i < seg.span; ++i) {
@@ -38,7 +41,7 @@ inline void laneMaxDeltas(const float* block, const LaneSegments& seg, float w, 
         float* out = sum + i * kLanes;
 #pragma omp simd
         for (int l = 0; l < kLanes; ++l) {
-            const bool starts = first[l] + i == 0;
+            const bool starts = i == start[l];
             const float d = x[l] - runMax[l];
             const float delta = starts ? 0.0f : (d > 0.0f ? d : 0.0f);
             const bool on = i < count[l];
@@ -57,8 +60,8 @@ inline void lanePreviousDeltas(const float* block, const LaneSegments& seg, floa
 {
     constexpr int kLanes = LaneSegments::kLanes;
     const LaneRows rows(seg);
-    const int* count = rows.count;
-    const int64_t* first = rows.first;
+    const int32_t* count = rows.count;
+    const int32_t* start = rows.start;
     alignas(64) float previous[kLanes] = {};
     for (int l = 0; l < seg.lanes; ++l) previous[l] = st[l]->v[0];
     for (int i = 0; i < seg.span; ++i) {
@@ -67,7 +70,7 @@ inline void lanePreviousDeltas(const float* block, const LaneSegments& seg, floa
 #pragma omp simd
         for (int l = 0; l < kLanes; ++l) {
             const bool on = i < count[l];
-            const float d = first[l] + i == 0 ? 0.0f : delta(x[l], previous[l]);
+            const float d = i == start[l] ? 0.0f : delta(x[l], previous[l]);
             out[l] += on ? w * d : 0.0f;
             previous[l] = on ? x[l] : previous[l];
         }
@@ -80,15 +83,15 @@ inline void laneConstantDeltas(const float* perLane, const LaneSegments& seg, fl
 {
     constexpr int kLanes = LaneSegments::kLanes;
     const LaneRows rows(seg);
-    const int* count = rows.count;
-    const int64_t* first = rows.first;
+    const int32_t* count = rows.count;
+    const int32_t* start = rows.start;
     alignas(64) float value[kLanes] = {};
     for (int l = 0; l < seg.lanes; ++l) value[l] = perLane[l];
     for (int i = 0; i < seg.span; ++i) {
         float* out = sum + i * kLanes;
 #pragma omp simd
         for (int l = 0; l < kLanes; ++l) {
-            const bool on = i < count[l] && first[l] + i != 0;
+            const bool on = i < count[l] && i != start[l];
             out[l] += on ? w * value[l] : 0.0f;
         }
     }

@@ -20,21 +20,25 @@ inline void prefixMaxDeltas(const float* v, int n, float w, bool starts, float& 
     constexpr float kLow = -std::numeric_limits<float>::infinity();
     const V16 low = {kLow, kLow, kLow, kLow, kLow, kLow, kLow, kLow,
                      kLow, kLow, kLow, kLow, kLow, kLow, kLow, kLow};
-    auto vmax = [](V16 a, V16 b) { return a > b ? a : b; };
     float carry = starts && n > 0 ? v[0] : runMax;
     for (int c = 0; c < n; c += 16) {
         const int m = std::min(16, n - c);
         V16 x = low;
         std::memcpy(&x, v + c, sizeof(float) * size_t(m));
         // Inclusive prefix maximum within the chunk, in four shift-and-max steps.
-        V16 p = x;
-        p = vmax(p, __builtin_shufflevector(p, low, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14));
-        p = vmax(p, __builtin_shufflevector(p, low, 16, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13));
-        p = vmax(p, __builtin_shufflevector(p, low, 16, 16, 16, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11));
-        p = vmax(p, __builtin_shufflevector(p, low, 16, 16, 16, 16, 16, 16, 16, 16, 0, 1, 2, 3, 4, 5, 6, 7));
+        // (No helper function: one returning a 64-byte vector warns where AVX-512 is off.)
+        V16 p = x, q;
+        q = __builtin_shufflevector(p, low, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14);
+        p = p > q ? p : q;
+        q = __builtin_shufflevector(p, low, 16, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13);
+        p = p > q ? p : q;
+        q = __builtin_shufflevector(p, low, 16, 16, 16, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11);
+        p = p > q ? p : q;
+        q = __builtin_shufflevector(p, low, 16, 16, 16, 16, 16, 16, 16, 16, 0, 1, 2, 3, 4, 5, 6, 7);
+        p = p > q ? p : q;
         V16 in = {carry, carry, carry, carry, carry, carry, carry, carry,
                   carry, carry, carry, carry, carry, carry, carry, carry};
-        const V16 inclusive = vmax(p, in);
+        const V16 inclusive = p > in ? p : in;
         // The maximum before each sample: shift by one, the carry entering lane 0.
         const V16 before = __builtin_shufflevector(inclusive, in, 16, 0, 1, 2, 3, 4, 5, 6, 7, 8, 9, 10, 11, 12, 13, 14);
         const V16 d = x - before;
