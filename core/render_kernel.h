@@ -418,7 +418,7 @@ private:
         const RaySamples& ray = *mRays[r];
         mSeg.first = first;
         mSeg.count = n;
-        mSeg.stepOverL = mDiagonal > 0 ? float(ray.stepWorld / mDiagonal) : 0.0f;
+        mSeg.stepOverL = stepOverL(r);
         mExponent = float(ray.stepWorld / mMinSpacing);
         for (int i = 0; i < n; ++i) mSeg.s[i] = mBlockS[i * kPacket + l];
         if (mInputs & kNeedGradient)
@@ -494,7 +494,7 @@ private:
         alignas(64) float stepOverL[kPacket] = {};
         for (int l = 0; l < nl; ++l) {
             first[l] = firsts[l], count[l] = counts[l];
-            stepOverL[l] = mDiagonal > 0 ? float(mRays[lanes[l]]->stepWorld / mDiagonal) : 0.0f;  // as loadSegment
+            stepOverL[l] = this->stepOverL(lanes[l]);
         }
         LaneSegments seg;
         seg.stepOverL = stepOverL;
@@ -526,6 +526,8 @@ private:
         return false;
     }
     float exponentOf(int r) const { return float(mRays[r]->stepWorld / mMinSpacing); }
+    /// Δ / L of ray r: the depth measure's increment per sample.
+    float stepOverL(int r) const { return mDiagonal > 0 ? float(mRays[r]->stepWorld / mDiagonal) : 0.0f; }
 
     /// The grey ramp's opacity of a sample (SPEC §3), written so that it vectorises:
     /// the thresholds (TransferFunction::thresholdWindow), then clamp(s · scale, 0, 1)

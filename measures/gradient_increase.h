@@ -28,17 +28,23 @@ struct GradientIncrease : SampleMeasure<GradientIncrease> {
     {
         st.v[0] = seg.g[0];
     }
+    /// δ: the rise of x over the previous sample (one formula for the segment and lane paths).
+    template <class Real>
+    static Real delta(Real x, Real previous)
+    {
+        return std::max(Real(0), x - previous);
+    }
     template <class Real>
     static Real step(const SegmentT<Real>& seg, int i, MeasureStateT<Real>& st)
     {
-        const Real delta = std::max(Real(0), seg.g[i] - st.v[0]);
+        const Real d = delta(seg.g[i], st.v[0]);
         st.v[0] = seg.g[i];
-        return delta;
+        return d;
     }
     /// The float path for a packet of segments in lock-step.
     static void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
     {
-        lanePreviousDeltas(seg.g, seg, w, st, sum, [](float x, float previous) { const float d = x - previous; return 0.0f < d ? d : 0.0f; });
+        lanePreviousDeltas(seg.g, seg, w, st, sum, [](float x, float previous) { return delta(x, previous); });
     }
     /// Over a span where g = 0 exactly (gMax = 0): δ = max(0, 0 − previous) = 0, and
     /// the state ends at 0.

@@ -28,17 +28,23 @@ struct IntensityDifference : SampleMeasure<IntensityDifference> {
     {
         st.v[0] = seg.s[0];
     }
+    /// δ: the change of x from the previous sample (one formula for the segment and lane paths).
+    template <class Real>
+    static Real delta(Real x, Real previous)
+    {
+        return std::abs(x - previous);
+    }
     template <class Real>
     static Real step(const SegmentT<Real>& seg, int i, MeasureStateT<Real>& st)
     {
-        const Real delta = std::abs(seg.s[i] - st.v[0]);
+        const Real d = delta(seg.s[i], st.v[0]);
         st.v[0] = seg.s[i];
-        return delta;
+        return d;
     }
     /// The float path for a packet of segments in lock-step.
     static void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
     {
-        lanePreviousDeltas(seg.s, seg, w, st, sum, [](float x, float previous) { return std::abs(x - previous); });
+        lanePreviousDeltas(seg.s, seg, w, st, sum, [](float x, float previous) { return delta(x, previous); });
     }
     /// Over a constant span v: δ is |v − previous| at its first sample, then 0.
     static bool skipSpan(const SkipSpan& span, MeasureState& st)
