@@ -7,7 +7,8 @@
 // Each benchmark renders the whole image through renderFast() (the same call `ibatm
 // render` makes) and reports M samples/s of wall time (counter `Msps`), with the thread
 // count in the name; read the `_min` rows (least disturbed repetition) on shared
-// machines. Gradients are computed once, outside the timing.
+// machines. Gradients are computed once, outside the timing. `voxelType/...` renders
+// the same view from the volume stored as each voxel type.
 #include "core/generators.h"
 #include "core/nrrd_reader.h"
 #include "core/param_dict.h"
@@ -18,6 +19,8 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <cstdlib>
 #include <fstream>
 #include <map>
@@ -93,6 +96,71 @@ BENCHMARK_CAPTURE(run, ibatm_all_six, Mode::Ibatm,
                    "intensity_difference", "depth"})
     ->Apply(threadArgs);
 BENCHMARK_CAPTURE(run, mgmp, Mode::Mgmp, {})->Apply(threadArgs);
+
+/// The Marschner–Lobb volume stored as `type`: its range mapped onto the type's (integer
+/// types rounded), so the normalised values match the float32 volume's to the type's
+/// precision.
+Volume& mlVolumeAs(VoxelType type)
+{
+    static std::map<VoxelType, Volume> cache;
+    if (!cache.count(type)) {
+        const RawGrid& f = mlVolume().dense->raw();
+        RawGrid g = f;
+        g.type = type;
+        g.data.assign(f.voxelCount() * voxelTypeSize(type), std::byte{0});
+        double lo = f.at(size_t(0)), hi = lo;
+        for (size_t i = 0; i < f.voxelCount(); ++i) lo = std::min(lo, f.at(i)), hi = std::max(hi, f.at(i));
+        for (size_t i = 0; i < f.voxelCount(); ++i) {
+            const double s = (f.at(i) - lo) / (hi - lo);
+            std::byte* p = g.data.data() + i * voxelTypeSize(type);
+            auto put = [p](auto v) { std::memcpy(p, &v, sizeof v); };
+            switch (type) {
+            case VoxelType::UInt8: put(uint8_t(std::lround(255.0 * s))); break;
+            case VoxelType::UInt16: put(uint16_t(std::lround(65535.0 * s))); break;
+            case VoxelType::Int16: put(int16_t(std::lround(65535.0 * s) - 32768)); break;
+            case VoxelType::Float32: put(float(f.at(i))); break;
+            case VoxelType::Float64: put(f.at(i)); break;
+            }
+        }
+        Volume v;
+        v.dense = std::make_shared<DenseField>(std::make_shared<RawGrid>(std::move(g)), std::nullopt);
+        v.computeGradients();
+        cache[type] = v;
+    }
+    return cache[type];
+}
+
+/// The peers' view per voxel type (two threads). Every type is normalised to float
+/// once at load (SPEC §1), so the render itself reads the same layout.
+void voxelType(benchmark::State& state, VoxelType type, Mode mode, std::vector<std::string> measures)
+{
+    Volume& vol = mlVolumeAs(type);
+    const RenderSettings s = peerView(mode, measures, 2);
+    int64_t samples = 0;
+    for (auto _ : state) {
+        const RenderResult r = renderFast(vol, s);
+        samples += r.stats.samplesEvaluated;
+        benchmark::DoNotOptimize(r.image.pixels.data());
+    }
+    state.counters["samples"] = benchmark::Counter(double(samples), benchmark::Counter::kAvgIterations);
+}
+
+void typeArgs(benchmark::internal::Benchmark* b)
+{
+    b->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(0.2)->Repetitions(6);
+    b->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+}
+
+#define IBATM_VOXEL_TYPE_BENCH(name, type)                                                                     \
+    BENCHMARK_CAPTURE(voxelType, name##_dvr, VoxelType::type, Mode::Dvr, {})->Apply(typeArgs);                 \
+    BENCHMARK_CAPTURE(voxelType, name##_ibatm2, VoxelType::type, Mode::Ibatm, {"max_intensity", "max_gradient"}) \
+        ->Apply(typeArgs);
+IBATM_VOXEL_TYPE_BENCH(uint8, UInt8)
+IBATM_VOXEL_TYPE_BENCH(uint16, UInt16)
+IBATM_VOXEL_TYPE_BENCH(int16, Int16)
+IBATM_VOXEL_TYPE_BENCH(float32, Float32)
+IBATM_VOXEL_TYPE_BENCH(float64, Float64)
+#undef IBATM_VOXEL_TYPE_BENCH
 
 }  // namespace
 }  // namespace ibatm
