@@ -102,11 +102,14 @@ public:
     /// that it is tested where AVX-512 is present too. Needs an x stride of 1.
     void valuesAcrossAvx2(const Lanes& l, int n, float* __restrict out) const
     {
-        const auto half = [&](int h) {
-            const int o = 8 * h;
-            return avx2::loadLanes8(l.bx + o, l.by + o, l.bz + o, l.dx + o, l.dy + o, l.dz + o, l.k + o);
-        };
-        avx2::valuesAcross16(laneGrid(), half(0), half(1), n, out);
+        avx2::valuesAcross16(laneGrid(), avx2Half(l, 0), avx2Half(l, 1), n, out);
+    }
+    /// The AVX2 gradient lane loop (valuesAndGradientsAcross without AVX-512), likewise
+    /// callable on any AVX2 build. Needs an x stride of 1.
+    void valuesAndGradientsAcrossAvx2(const Lanes& l, int n, float* __restrict s, float* __restrict gx,
+                                      float* __restrict gy, float* __restrict gz) const
+    {
+        avx2::valuesAndGradientsAcross16(laneGrid(), mValueGradients, avx2Half(l, 0), avx2Half(l, 1), n, s, gx, gy, gz);
     }
     /// Whether valuesAcrossAvx2 applies (an x axis of more than one voxel).
     bool supportsAvx2Lanes() const { return mStride[0] == 1; }
@@ -145,6 +148,11 @@ public:
             avx512::valuesAndGradientsAcross16(laneGrid(), mValueGradients, lanes16(l), n, s, gx, gy, gz);
             return;
         }
+#elif defined(__AVX2__)
+        if (mStride[0] == 1) {
+            valuesAndGradientsAcrossAvx2(l, n, s, gx, gy, gz);
+            return;
+        }
 #endif
         valuesAndGradientsAcrossPortable(l, n, s, gx, gy, gz);
     }
@@ -179,6 +187,14 @@ private:
         return {mValues, {mMax[0], mMax[1], mMax[2]}, {mCellMax[0], mCellMax[1], mCellMax[2]}, int32_t(mStride[1]),
                 int32_t(mStride[2])};
     }
+#if defined(__AVX2__)
+    /// Lanes 8h … 8h + 7 in registers.
+    static avx2::Lanes8 avx2Half(const Lanes& l, int h)
+    {
+        const int o = 8 * h;
+        return avx2::loadLanes8(l.bx + o, l.by + o, l.bz + o, l.dx + o, l.dy + o, l.dz + o, l.k + o);
+    }
+#endif
 #if defined(__AVX512F__)
     static avx512::Lanes16 lanes16(const Lanes& l) { return avx512::loadLanes(l.bx, l.by, l.bz, l.dx, l.dy, l.dz, l.k); }
 #endif

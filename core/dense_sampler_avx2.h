@@ -1,6 +1,6 @@
 /// @file dense_sampler_avx2.h
-/// @brief AVX2 trilinear sampling of 16 lanes (two halves of 8), two x-neighbours per
-/// gathered element.
+/// @brief AVX2 trilinear sampling of 16 lanes (two halves of 8): values with two
+/// x-neighbours per gathered element, values and gradients from the packed layout.
 ///
 /// For CPUs with AVX2 but not AVX-512. GCC does not turn the portable lane loop
 /// (DenseSampler::valuesAcrossPortable) into AVX2 gathers under its generic tuning, so
@@ -102,13 +102,15 @@ inline constexpr int kPrefetchAhead = 8;
 
 /// Prefetches the four corner rows of lanes j and j + 3 of a half at sample i + ahead:
 /// lanes 0 and 3 of the first half, 4 and 7 of the second are the 4 × 4 block's corners.
-[[gnu::always_inline]] inline void prefetchCorners(const LaneGrid& g, const Lanes8& l, int i, int j)
+/// `voxel` floats make one voxel's record at `base` (1: the values, 4: packed).
+[[gnu::always_inline]] inline void prefetchCorners(const LaneGrid& g, const Lanes8& l, int i, int j,
+                                                   const float* base, int64_t voxel)
 {
     alignas(32) int32_t ahead[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(ahead), locate8(g, l, i + kPrefetchAhead).b);
-    const int64_t sy = g.strideY, sz = g.strideZ;
+    const int64_t sy = voxel * g.strideY, sz = voxel * g.strideZ;
     for (const int lane : {j, j + 3}) {
-        const float* p = g.values + ahead[lane];
+        const float* p = base + voxel * ahead[lane];
         _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
         _mm_prefetch(reinterpret_cast<const char*>(p + sy), _MM_HINT_T0);
         _mm_prefetch(reinterpret_cast<const char*>(p + sz), _MM_HINT_T0);
@@ -120,10 +122,55 @@ inline constexpr int kPrefetchAhead = 8;
 inline void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* out)
 {
     for (int i = 0; i < n; ++i) {
-        prefetchCorners(g, lo, i, 0);
-        prefetchCorners(g, hi, i, 4);
+        prefetchCorners(g, lo, i, 0, g.values, 1);
+        prefetchCorners(g, hi, i, 4, g.values, 1);
         _mm256_storeu_ps(out + i * 16, valueRow8(g, locate8(g, lo, i)));
         _mm256_storeu_ps(out + i * 16 + 8, valueRow8(g, locate8(g, hi, i)));
+    }
+}
+
+/// {s, ∇s/G} of the eight lanes of a located row from the packed layout, lane j's at
+/// r[4j..4j + 4): per lane, the four 32-byte corner pairs, interpolated in y, z, then
+/// x as DenseSampler::interpolatePacked does (the same operations, so the same bits).
+[[gnu::always_inline]] inline void packedRow8(const LaneGrid& g, const float* packed, const Cells8& c, float* r)
+{
+    alignas(32) int32_t b[8];
+    alignas(32) float fx[8], fy[8], fz[8];
+    _mm256_store_si256(reinterpret_cast<__m256i*>(b), c.b);
+    _mm256_store_ps(fx, c.fx), _mm256_store_ps(fy, c.fy), _mm256_store_ps(fz, c.fz);
+    const int64_t sy = 4 * int64_t(g.strideY), sz = 4 * int64_t(g.strideZ);
+    for (int j = 0; j < 8; ++j) {
+        const float* p = packed + 4 * int64_t(b[j]);
+        const __m256 wy = _mm256_set1_ps(fy[j]), vy = _mm256_set1_ps(1.0f - fy[j]);
+        const __m256 wz = _mm256_set1_ps(fz[j]), vz = _mm256_set1_ps(1.0f - fz[j]);
+        const __m256 y0 = lerp(vy, _mm256_loadu_ps(p), wy, _mm256_loadu_ps(p + sy));
+        const __m256 y1 = lerp(vy, _mm256_loadu_ps(p + sz), wy, _mm256_loadu_ps(p + sz + sy));
+        const __m256 yz = lerp(vz, y0, wz, y1);
+        const __m128 x = _mm_add_ps(_mm_mul_ps(_mm_set1_ps(1.0f - fx[j]), _mm256_castps256_ps128(yz)),
+                                    _mm_mul_ps(_mm_set1_ps(fx[j]), _mm256_extractf128_ps(yz, 1)));
+        _mm_store_ps(r + 4 * j, x);
+    }
+}
+
+/// s and ∇s/G at every lane's samples i < n from the packed {s, ∇s/G} layout, each into
+/// its [i·16 + r] block, for the 16 lanes lo (0–7) and hi (8–15).
+inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, const Lanes8& lo, const Lanes8& hi,
+                                       int n, float* s, float* gx, float* gy, float* gz)
+{
+    alignas(32) float r[16 * 4];  // lane j's {s, ∇s/G} at r[4j..4j + 4)
+    for (int i = 0; i < n; ++i) {
+        prefetchCorners(g, lo, i, 0, packed, 4);
+        prefetchCorners(g, hi, i, 4, packed, 4);
+        packedRow8(g, packed, locate8(g, lo, i), r);
+        packedRow8(g, packed, locate8(g, hi, i), r + 32);
+        // Four lanes' records at a time, transposed into the channels.
+        for (int q = 0; q < 4; ++q) {
+            __m128 a = _mm_load_ps(r + 16 * q), b = _mm_load_ps(r + 16 * q + 4), c = _mm_load_ps(r + 16 * q + 8),
+                   d = _mm_load_ps(r + 16 * q + 12);
+            _MM_TRANSPOSE4_PS(a, b, c, d);
+            const int k = i * 16 + 4 * q;
+            _mm_storeu_ps(s + k, a), _mm_storeu_ps(gx + k, b), _mm_storeu_ps(gy + k, c), _mm_storeu_ps(gz + k, d);
+        }
     }
 }
 

@@ -8,6 +8,7 @@
 #pragma once
 
 #include "core/measure.h"
+#include "core/select_bits.h"
 
 #include <cmath>
 
@@ -41,13 +42,12 @@ inline void laneMaxDeltas(const float* block, const LaneSegments& seg, float w, 
         float* out = sum + i * kLanes;
 #pragma omp simd
         for (int l = 0; l < kLanes; ++l) {
-            const bool starts = i == start[l];
+            const int32_t on = laneMask(i < count[l]), starts = laneMask(i == start[l]);
             const float d = x[l] - runMax[l];
-            const float delta = starts ? 0.0f : (d > 0.0f ? d : 0.0f);
-            const bool on = i < count[l];
-            out[l] += on ? w * delta : 0.0f;
+            const float rise = d > 0.0f ? d : 0.0f;
+            out[l] += selectBits(on & ~starts, w * rise, 0.0f);  // δ = 0 where the ray starts
             const float raised = x[l] > runMax[l] ? x[l] : runMax[l];
-            runMax[l] = on ? (starts ? x[l] : raised) : runMax[l];
+            runMax[l] = selectBits(on, selectBits(starts, x[l], raised), runMax[l]);
         }
     }
     for (int l = 0; l < seg.lanes; ++l) st[l]->v[0] = runMax[l];
@@ -69,10 +69,9 @@ inline void lanePreviousDeltas(const float* block, const LaneSegments& seg, floa
         float* out = sum + i * kLanes;
 #pragma omp simd
         for (int l = 0; l < kLanes; ++l) {
-            const bool on = i < count[l];
-            const float d = i == start[l] ? 0.0f : delta(x[l], previous[l]);
-            out[l] += on ? w * d : 0.0f;
-            previous[l] = on ? x[l] : previous[l];
+            const int32_t on = laneMask(i < count[l]), starts = laneMask(i == start[l]);
+            out[l] += selectBits(on & ~starts, w * delta(x[l], previous[l]), 0.0f);  // δ = 0 at the start
+            previous[l] = selectBits(on, x[l], previous[l]);
         }
     }
     for (int l = 0; l < seg.lanes; ++l) st[l]->v[0] = previous[l];
@@ -91,8 +90,8 @@ inline void laneConstantDeltas(const float* perLane, const LaneSegments& seg, fl
         float* out = sum + i * kLanes;
 #pragma omp simd
         for (int l = 0; l < kLanes; ++l) {
-            const bool on = i < count[l] && i != start[l];
-            out[l] += on ? w * value[l] : 0.0f;
+            const int32_t on = laneMask(i < count[l]) & ~laneMask(i == start[l]);
+            out[l] += selectBits(on, w * value[l], 0.0f);
         }
     }
 }

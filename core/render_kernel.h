@@ -17,6 +17,7 @@
 #include "core/dense_sampler.h"
 #include "core/macro_grid.h"
 #include "core/render_settings.h"
+#include "core/select_bits.h"
 #include "core/transparent_cells.h"
 
 #include <algorithm>
@@ -621,20 +622,24 @@ private:
             const int row = i * kPacket;
 #pragma omp simd
             for (int l = 0; l < kPacket; ++l) {
-                const bool on = i < count[l];
-                const float a = Modulate ? alpha[l] * mBlockBeta[row + l] : alpha[l];
+                // A row past the lane's segment composites nothing, exactly: β = 1 and a
+                // source of 0 leave α and c as they are (select_bits.h: no conditional
+                // stores, so the loop vectorises on AVX2 too).
+                const int32_t on = laneMask(i < count[l]);
+                const float a = Modulate ? alpha[l] * selectBits(on, mBlockBeta[row + l], 1.0f) : alpha[l];
                 const float t = 1.0f - a;
                 float aSrc, cSrc[C];
                 if constexpr (From != Classify::Block) {
                     const float s = mBlockS[row + l];
-                    aSrc = ramp.opacity(s, From == Classify::GreyWithG ? mBlockG[row + l] : 0.0f);
-                    cSrc[0] = s * aSrc;
+                    const float opacity = ramp.opacity(s, From == Classify::GreyWithG ? mBlockG[row + l] : 0.0f);
+                    aSrc = selectBits(on, opacity, 0.0f);
+                    cSrc[0] = selectBits(on, s * opacity, 0.0f);
                 } else {
-                    aSrc = mBlockA[row + l];
-                    for (int k = 0; k < C; ++k) cSrc[k] = mBlockC[k][row + l];
+                    aSrc = selectBits(on, mBlockA[row + l], 0.0f);
+                    for (int k = 0; k < C; ++k) cSrc[k] = selectBits(on, mBlockC[k][row + l], 0.0f);
                 }
-                for (int k = 0; k < C; ++k) c[k][l] = on ? c[k][l] + t * cSrc[k] : c[k][l];
-                alpha[l] = on ? a + t * aSrc : alpha[l];
+                for (int k = 0; k < C; ++k) c[k][l] = c[k][l] + t * cSrc[k];
+                alpha[l] = a + t * aSrc;
             }
         }
         for (int l = 0; l < nl; ++l) {

@@ -1,4 +1,4 @@
-// The lane samplers of core/dense_sampler.h: the SIMD paths (AVX-512, AVX2) give the
+// The lane samplers of core/dense_sampler.h: the SIMD paths (AVX-512, AVX2; values and gradients) give the
 // portable path's bits, values with and without gradients agree bit for bit, and both match a float64
 // trilinear interpolation of the voxels on random volumes and positions.
 #include "core/dense_sampler.h"
@@ -93,6 +93,21 @@ TEST_P(DenseSamplerLanes, SimdPortableGradientAndFloat64PathsAgree)
 #endif
         sampler.valuesAndGradientsAcross(l, kN, s, gx, gy, gz);
         sampler.valuesAndGradientsAcrossPortable(l, kN, ps, pgx, pgy, pgz);
+#if defined(__AVX2__)
+        if (sampler.supportsAvx2Lanes()) {
+            alignas(64) float as[kN * Lanes::kMax], agx[kN * Lanes::kMax], agy[kN * Lanes::kMax],
+                agz[kN * Lanes::kMax];
+            sampler.valuesAndGradientsAcrossAvx2(l, kN, as, agx, agy, agz);
+            for (int i = 0; i < kN; ++i)
+                for (int r = 0; r < l.count; ++r) {
+                    const int b = i * Lanes::kMax + r;
+                    for (const auto& [avx2, reference] :
+                         {std::pair{as, ps}, std::pair{agx, pgx}, std::pair{agy, pgy}, std::pair{agz, pgz}})
+                        ASSERT_EQ(std::memcmp(&avx2[b], &reference[b], 4), 0)
+                            << "AVX2 gradients, lane " << r << " sample " << i;
+                }
+        }
+#endif
         for (int i = 0; i < kN; ++i)
             for (int r = 0; r < l.count; ++r) {
                 const int b = i * Lanes::kMax + r;
