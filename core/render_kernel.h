@@ -444,6 +444,11 @@ private:
         const bool fused = mGrey && !mShade && !corrects(lanes, nl) && mSettings.compositing.mode != Mode::Mida;
         if (!fused) classifyBlock(lanes, nl, cells);
         if (mSettings.compositing.mode == Mode::Mida) {
+            const auto& comp = mSettings.compositing;
+            if (comp.gamma <= 0.0 || comp.midaBlend == MidaBlend::Post) {
+                compositeMidaLanes(lanes, firsts, counts, nl, span);
+                return;
+            }
             for (int l = 0; l < nl; ++l) {
                 loadSegment(lanes[l], l, firsts[l], counts[l]);
                 compositeMida(mRayState[lanes[l]], l, counts[l]);
@@ -711,6 +716,52 @@ private:
             const float t = 1.0f - st.alpha;
             for (int k = 0; k < 3; ++k) c[k] += t * cSrc[k];
             st.alpha += t * aSrc;
+        }
+    }
+
+    /// mida for the packet's rays in lock-step, where no blend runs inside the loop
+    /// (γ ≤ 0, or γ > 0 blended with MIP at the end): compositeMida's operations, lane
+    /// by lane, with rows past a lane's segment leaving its state as it is.
+    void compositeMidaLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl, int span)
+    {
+        const float midaScale = 1.0f + std::min(float(mSettings.compositing.gamma), 0.0f);
+        const bool blendsMip = mSettings.compositing.gamma > 0.0;
+        alignas(64) float c[3][kPacket], alpha[kPacket], runMax[kPacket], mipS[kPacket];
+        alignas(64) int32_t count[kPacket], start[kPacket];
+        for (int l = 0; l < kPacket; ++l) {
+            const RayState& st = mRayState[lanes[l < nl ? l : 0]];
+            for (int k = 0; k < 3; ++k) c[k][l] = st.c[k];
+            alpha[l] = st.alpha, runMax[l] = st.runMax, mipS[l] = st.mipS;
+            count[l] = l < nl ? counts[l] : 0;
+            start[l] = l < nl && firsts[l] == 0 ? 0 : -1;
+        }
+        const float* colour[3] = {mBlockC[0], mBlockC[mGrey ? 0 : 1], mBlockC[mGrey ? 0 : 2]};
+        for (int i = 0; i < span; ++i) {
+            const int row = i * kPacket;
+#pragma omp simd
+            for (int l = 0; l < kPacket; ++l) {
+                const int32_t on = laneMask(i < count[l]), starts = laneMask(i == start[l]);
+                const float s = mBlockS[row + l];
+                const float d = s - runMax[l];
+                const float delta = selectBits(starts, 0.0f, d > 0.0f ? d : 0.0f);
+                const float raised = runMax[l] < s ? s : runMax[l];
+                runMax[l] = selectBits(on, selectBits(starts, s, raised), runMax[l]);
+                mipS[l] = selectBits(on, s > mipS[l] ? s : mipS[l], mipS[l]);
+                const float beta = 1.0f - delta * midaScale;  // in [0, 1]
+                const float a = alpha[l] * beta;
+                const float t = 1.0f - a;
+                for (int k = 0; k < 3; ++k) c[k][l] = selectBits(on, c[k][l] * beta + t * colour[k][row + l], c[k][l]);
+                alpha[l] = selectBits(on, a + t * mBlockA[row + l], alpha[l]);
+            }
+        }
+        for (int l = 0; l < nl; ++l) {
+            RayState& st = mRayState[lanes[l]];
+            for (int k = 0; k < 3; ++k) st.c[k] = c[k][l];
+            st.alpha = alpha[l], st.runMax = runMax[l];
+            if (blendsMip && mipS[l] != st.mipS) {  // the MIP half's colour (finish())
+                st.mipS = mipS[l];
+                tfColour(st.mipS, st.mipRgb);
+            }
         }
     }
 
