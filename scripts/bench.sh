@@ -50,7 +50,7 @@ fi
 IBATM_DATA=${IBATM_DATA:-$root/../shared/data} build-bench/ibatm_bench_render \
   --benchmark_out="$work/ibatm.json" --benchmark_out_format=json >/dev/null
 
-build-bench-avx2/ibatm_bench_render --benchmark_filter='^run/(dvr|mip|ibatm_max_intensity|ibatm_max_intensity_max_gradient)/' \
+build-bench-avx2/ibatm_bench_render --benchmark_filter='^run/(dvr|mip|mida|ibatm_max_intensity|ibatm_max_intensity_max_gradient)/' \
   --benchmark_out="$work/ibatm_avx2.json" --benchmark_out_format=json >/dev/null
 
 /usr/bin/python3 experiments/benchmarks/bench_report.py "$work/peers.jsonl" "$work/ibatm.json" \
