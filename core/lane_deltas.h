@@ -28,6 +28,19 @@ struct LaneRows {
     }
 };
 
+/// One row of a lane's running maximum, where the row belongs to its segment: δ =
+/// max(0, x − the maximum before), 0 where the ray starts (`starts` all ones), and the
+/// maximum after. The max measures and mida's lane loop share it.
+struct MaxStep {
+    float delta, runMax;
+};
+inline MaxStep runningMaxStep(float x, float runMax, int32_t starts)
+{
+    const float d = x - runMax;
+    const float raised = x > runMax ? x : runMax;
+    return {selectBits(starts, 0.0f, d > 0.0f ? d : 0.0f), selectBits(starts, x, raised)};
+}
+
 /// Running-maximum measures: δ = max(0, v − max before), v from `block` (s or g).
 inline void laneMaxDeltas(const float* block, const LaneSegments& seg, float w, MeasureState* const* st, float* sum)
 {
@@ -42,12 +55,10 @@ inline void laneMaxDeltas(const float* block, const LaneSegments& seg, float w, 
         float* out = sum + i * kLanes;
 #pragma omp simd
         for (int l = 0; l < kLanes; ++l) {
-            const int32_t on = laneMask(i < count[l]), starts = laneMask(i == start[l]);
-            const float d = x[l] - runMax[l];
-            const float rise = d > 0.0f ? d : 0.0f;
-            out[l] += selectBits(on & ~starts, w * rise, 0.0f);  // δ = 0 where the ray starts
-            const float raised = x[l] > runMax[l] ? x[l] : runMax[l];
-            runMax[l] = selectBits(on, selectBits(starts, x[l], raised), runMax[l]);
+            const int32_t on = laneMask(i < count[l]);
+            const MaxStep step = runningMaxStep(x[l], runMax[l], laneMask(i == start[l]));
+            out[l] += selectBits(on, w * step.delta, 0.0f);
+            runMax[l] = selectBits(on, step.runMax, runMax[l]);
         }
     }
     for (int l = 0; l < seg.lanes; ++l) st[l]->v[0] = runMax[l];

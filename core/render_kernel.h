@@ -15,6 +15,7 @@
 
 #include "core/camera.h"
 #include "core/dense_sampler.h"
+#include "core/lane_deltas.h"
 #include "core/macro_grid.h"
 #include "core/render_settings.h"
 #include "core/select_bits.h"
@@ -740,14 +741,12 @@ private:
             const int row = i * kPacket;
 #pragma omp simd
             for (int l = 0; l < kPacket; ++l) {
-                const int32_t on = laneMask(i < count[l]), starts = laneMask(i == start[l]);
+                const int32_t on = laneMask(i < count[l]);
                 const float s = mBlockS[row + l];
-                const float d = s - runMax[l];
-                const float delta = selectBits(starts, 0.0f, d > 0.0f ? d : 0.0f);
-                const float raised = runMax[l] < s ? s : runMax[l];
-                runMax[l] = selectBits(on, selectBits(starts, s, raised), runMax[l]);
+                const MaxStep step = runningMaxStep(s, runMax[l], laneMask(i == start[l]));  // max_intensity's δ
+                runMax[l] = selectBits(on, step.runMax, runMax[l]);
                 mipS[l] = selectBits(on, s > mipS[l] ? s : mipS[l], mipS[l]);
-                const float beta = 1.0f - delta * midaScale;  // in [0, 1]
+                const float beta = 1.0f - step.delta * midaScale;  // in [0, 1]
                 const float a = alpha[l] * beta;
                 const float t = 1.0f - a;
                 for (int k = 0; k < 3; ++k) c[k][l] = selectBits(on, c[k][l] * beta + t * colour[k][row + l], c[k][l]);

@@ -61,11 +61,9 @@ RenderSettings peerView(Mode mode, const std::vector<std::string>& measures, int
     return s;
 }
 
-void run(benchmark::State& state, Mode mode, std::vector<std::string> measures)
+/// Times renderFast of the peers' view, with its samples per render and per second.
+void timeRenders(benchmark::State& state, const Volume& vol, const RenderSettings& s)
 {
-    const int threads = int(state.range(0));
-    Volume& vol = mlVolume();
-    const RenderSettings s = peerView(mode, measures, threads);
     int64_t samples = 0;
     for (auto _ : state) {
         const RenderResult r = renderFast(vol, s);
@@ -78,11 +76,22 @@ void run(benchmark::State& state, Mode mode, std::vector<std::string> measures)
     state.counters["samples"] = benchmark::Counter(double(samples), benchmark::Counter::kAvgIterations);
 }
 
+void run(benchmark::State& state, Mode mode, std::vector<std::string> measures)
+{
+    timeRenders(state, mlVolume(), peerView(mode, measures, int(state.range(0))));
+}
+
+/// Six repetitions in ms of wall time, with their minimum: the machines are shared, and
+/// the least disturbed repetition is the best estimate.
+void repeated(benchmark::internal::Benchmark* b)
+{
+    b->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(0.2)->Repetitions(6);
+    b->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+}
+
 void threadArgs(benchmark::internal::Benchmark* b)
 {
-    // The machines are shared: the minimum over repetitions is the run least disturbed.
-    b->Arg(1)->Arg(2)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(0.2)->Repetitions(6);
-    b->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+    repeated(b->Arg(1)->Arg(2));
 }
 
 BENCHMARK_CAPTURE(run, dvr, Mode::Dvr, {})->Apply(threadArgs);
@@ -134,27 +143,13 @@ Volume& mlVolumeAs(VoxelType type)
 /// once at load (SPEC §1), so the render itself reads the same layout.
 void voxelType(benchmark::State& state, VoxelType type, Mode mode, std::vector<std::string> measures)
 {
-    Volume& vol = mlVolumeAs(type);
-    const RenderSettings s = peerView(mode, measures, 2);
-    int64_t samples = 0;
-    for (auto _ : state) {
-        const RenderResult r = renderFast(vol, s);
-        samples += r.stats.samplesEvaluated;
-        benchmark::DoNotOptimize(r.image.pixels.data());
-    }
-    state.counters["samples"] = benchmark::Counter(double(samples), benchmark::Counter::kAvgIterations);
-}
-
-void typeArgs(benchmark::internal::Benchmark* b)
-{
-    b->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(0.2)->Repetitions(6);
-    b->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+    timeRenders(state, mlVolumeAs(type), peerView(mode, measures, 2));
 }
 
 #define IBATM_VOXEL_TYPE_BENCH(name, type)                                                                     \
-    BENCHMARK_CAPTURE(voxelType, name##_dvr, VoxelType::type, Mode::Dvr, {})->Apply(typeArgs);                 \
+    BENCHMARK_CAPTURE(voxelType, name##_dvr, VoxelType::type, Mode::Dvr, {})->Apply(repeated);                 \
     BENCHMARK_CAPTURE(voxelType, name##_ibatm2, VoxelType::type, Mode::Ibatm, {"max_intensity", "max_gradient"}) \
-        ->Apply(typeArgs);
+        ->Apply(repeated);
 IBATM_VOXEL_TYPE_BENCH(uint8, UInt8)
 IBATM_VOXEL_TYPE_BENCH(uint16, UInt16)
 IBATM_VOXEL_TYPE_BENCH(int16, Int16)
@@ -221,8 +216,7 @@ void ctSkipping(benchmark::State& state, std::string file, Mode mode, std::vecto
 
 void skipArgs(benchmark::internal::Benchmark* b)
 {
-    b->ArgName("skipping")->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(0.2)->Repetitions(6);
-    b->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+    repeated(b->ArgName("skipping")->Arg(0)->Arg(1));
 }
 
 BENCHMARK_CAPTURE(ctSkipping, engine_dvr, "engine_256x256x128_uint8.nhdr", Mode::Dvr, {})->Apply(skipArgs);
@@ -271,8 +265,7 @@ void sparseVdb(benchmark::State& state, Mode mode)
 
 void padArgs(benchmark::internal::Benchmark* b)
 {
-    b->ArgName("padded")->Arg(0)->Arg(1)->UseRealTime()->Unit(benchmark::kMillisecond)->MinTime(0.2)->Repetitions(6);
-    b->ComputeStatistics("min", [](const std::vector<double>& v) { return *std::min_element(v.begin(), v.end()); });
+    repeated(b->ArgName("padded")->Arg(0)->Arg(1));
 }
 
 BENCHMARK_CAPTURE(sparseVdb, dvr, Mode::Dvr)->Apply(padArgs);
