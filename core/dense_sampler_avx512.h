@@ -119,19 +119,46 @@ inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* ou
 
 /// s and ∇s/G at every lane's samples i < n from the packed {s, ∇s/G} layout, each
 /// into its [i·16 + r] block. Per lane, the four 32-byte corner pairs are loaded as two
-/// 64-byte rows (z0 | z1) and interpolated in y, z and x as interpolatePacked does.
+/// 64-byte rows (z0 | z1) and interpolated in y; then two lanes share each z step and
+/// four each x step, so every step runs on full 512-bit vectors (the order of
+/// interpolatePacked, element for element).
 inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, const Lanes16& l, int n, float* s,
                                        float* gx, float* gy, float* gz)
 {
     const __m512 one = _mm512_set1_ps(1.0f);
     const int64_t sy = 4 * int64_t(g.strideY), sz = 4 * int64_t(g.strideZ);
     alignas(64) int32_t b[16];
-    alignas(64) float r[16 * 4];  // lane j's {s, ∇s/G} at r[4j..4j + 4)
     auto row = [](const float* p0, const float* p1) {
-        return _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(_mm256_loadu_ps(p0))),
-                                  _mm256_castps_pd(_mm256_loadu_ps(p1)), 1);
+        return _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(_mm256_loadu_ps(p0))),
+                                                   _mm256_castps_pd(_mm256_loadu_ps(p1)), 1));
     };
-    // Lane j's channel c sits at 4j + c; split the four rows of r into channels.
+    // Lane j's corner pairs interpolated in y: {z0 row | z1 row}, each {x0 record, x1 record}.
+    auto alongY = [&](const Cells16& c, int j) {
+        const float* p = packed + 4 * int64_t(b[j]);
+        // Lane j's weight is broadcast from the registers (a permute), not from memory:
+        // this path is bound by loads (157 → 151 ms on the peers' view, one core).
+        const __m512 fy = _mm512_permutexvar_ps(_mm512_set1_epi32(j), c.fy);
+        return lerp(_mm512_sub_ps(one, fy), row(p, p + sz), fy, row(p + sy, p + sz + sy));
+    };
+    // Lanes j, j + 1 interpolated in z: {x0, x1 of lane j | x0, x1 of lane j + 1}.
+    const __m512i pairLanes = _mm512_set_epi32(1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0);
+    auto alongZ = [&](const Cells16& c, int j) {
+        const __m512 a = alongY(c, j), d = alongY(c, j + 1);
+        const __m512 z0 = _mm512_shuffle_f32x4(a, d, _MM_SHUFFLE(1, 0, 1, 0));
+        const __m512 z1 = _mm512_shuffle_f32x4(a, d, _MM_SHUFFLE(3, 2, 3, 2));
+        const __m512 fz = _mm512_permutexvar_ps(_mm512_add_epi32(pairLanes, _mm512_set1_epi32(j)), c.fz);
+        return lerp(_mm512_sub_ps(one, fz), z0, fz, z1);
+    };
+    // Lanes j … j + 3 interpolated in x: lane j + q's {s, ∇s/G} in the q-th quarter.
+    const __m512i quadLanes = _mm512_set_epi32(3, 3, 3, 3, 2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0);
+    auto alongX = [&](const Cells16& c, int j) {
+        const __m512 a = alongZ(c, j), d = alongZ(c, j + 2);
+        const __m512 x0 = _mm512_shuffle_f32x4(a, d, _MM_SHUFFLE(2, 0, 2, 0));
+        const __m512 x1 = _mm512_shuffle_f32x4(a, d, _MM_SHUFFLE(3, 1, 3, 1));
+        const __m512 fx = _mm512_permutexvar_ps(_mm512_add_epi32(quadLanes, _mm512_set1_epi32(j)), c.fx);
+        return lerp(_mm512_sub_ps(one, fx), x0, fx, x1);
+    };
+    // Lane j's channel c sits at 4j + c; split the four quarters' records into channels.
     const __m512i lo = _mm512_set_epi32(29, 25, 21, 17, 13, 9, 5, 1, 28, 24, 20, 16, 12, 8, 4, 0);
     const __m512i hi = _mm512_set_epi32(31, 27, 23, 19, 15, 11, 7, 3, 30, 26, 22, 18, 14, 10, 6, 2);
     const __m512i first = _mm512_set_epi32(23, 22, 21, 20, 19, 18, 17, 16, 7, 6, 5, 4, 3, 2, 1, 0);
@@ -140,26 +167,7 @@ inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, c
         prefetchAhead(g, l, i, packed, 4 * sizeof(float));
         const Cells16 c = locate16(g, l, i);
         _mm512_store_si512(b, c.b);
-        // Lane j's weights are broadcast from the registers (a permute), not from memory:
-        // this path is bound by loads (157 → 151 ms on the peers' view, one core).
-        __m512i at = _mm512_setzero_si512();
-        for (int j = 0; j < 16; ++j, at = _mm512_add_epi32(at, _mm512_set1_epi32(1))) {
-            const float* p = packed + 4 * int64_t(b[j]);
-            const __m512 y0 = _mm512_castpd_ps(row(p, p + sz)), y1 = _mm512_castpd_ps(row(p + sy, p + sz + sy));
-            const __m512 fy = _mm512_permutexvar_ps(at, c.fy);
-            const __m512 y = lerp(_mm512_sub_ps(one, fy), y0, fy, y1);  // {z0 | z1} rows
-            const __m256 fz = _mm512_castps512_ps256(_mm512_permutexvar_ps(at, c.fz));
-            const __m256 z0 = _mm512_castps512_ps256(y);
-            const __m256 z1 = _mm256_castpd_ps(_mm512_extractf64x4_pd(_mm512_castps_pd(y), 1));
-            const __m256 yz = _mm256_add_ps(_mm256_mul_ps(_mm256_sub_ps(_mm256_set1_ps(1.0f), fz), z0),
-                                            _mm256_mul_ps(fz, z1));
-            const __m128 fx = _mm512_castps512_ps128(_mm512_permutexvar_ps(at, c.fx));
-            const __m128 x = _mm_add_ps(_mm_mul_ps(_mm_sub_ps(_mm_set1_ps(1.0f), fx), _mm256_castps256_ps128(yz)),
-                                        _mm_mul_ps(fx, _mm256_extractf128_ps(yz, 1)));
-            _mm_store_ps(r + 4 * j, x);
-        }
-        const __m512 r0 = _mm512_load_ps(r), r1 = _mm512_load_ps(r + 16), r2 = _mm512_load_ps(r + 32),
-                     r3 = _mm512_load_ps(r + 48);
+        const __m512 r0 = alongX(c, 0), r1 = alongX(c, 4), r2 = alongX(c, 8), r3 = alongX(c, 12);
         // {s | gx} and {gy | gz} of lanes 0–7, then of lanes 8–15.
         const __m512 sg0 = _mm512_permutex2var_ps(r0, lo, r1), yz0 = _mm512_permutex2var_ps(r0, hi, r1);
         const __m512 sg1 = _mm512_permutex2var_ps(r2, lo, r3), yz1 = _mm512_permutex2var_ps(r2, hi, r3);
