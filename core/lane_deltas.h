@@ -88,6 +88,19 @@ inline void lanePreviousDeltas(const float* block, const LaneSegments& seg, floa
     for (int l = 0; l < seg.lanes; ++l) st[l]->v[0] = previous[l];
 }
 
+/// out[b] = f(x, y, z) at every cell of the block's span rows (position-reading
+/// measures: the quantity whose running max or change they take).
+template <class F>
+inline void lanePositionValues(const LaneSegments& seg, float* __restrict out, F f)
+{
+    const float* __restrict x = seg.x;
+    const float* __restrict y = seg.y;
+    const float* __restrict z = seg.z;
+    const int cells = seg.span * LaneSegments::kLanes;
+#pragma omp simd
+    for (int b = 0; b < cells; ++b) out[b] = f(x[b], y[b], z[b]);
+}
+
 /// Measures whose δ is a per-ray constant after the first sample (depth: Δ/L).
 inline void laneConstantDeltas(const float* perLane, const LaneSegments& seg, float w, float* sum)
 {

@@ -95,6 +95,11 @@ struct LaneSegments {
     const int64_t* first = nullptr;  ///< kLanes entries
     const int* count = nullptr;      ///< kLanes entries
     const float* stepOverL = nullptr;  ///< kLanes entries: Δ / L of each lane's ray
+    /// Box-local positions in the block layout (null unless a measure needs kNeedPosition);
+    /// every cell of the span rows holds a finite position, also past a lane's count.
+    const float* x = nullptr;
+    const float* y = nullptr;
+    const float* z = nullptr;
 };
 
 using Segment = SegmentT<float>;
@@ -181,14 +186,14 @@ public:
     }
     bool hasLanePath() const override
     {
-        return requires(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) {
-            Derived::accumulateLaneBlock(seg, w, st, sum);
+        return requires(const Derived& d, const LaneSegments& seg, float w, MeasureState* const* st, float* sum) {
+            d.accumulateLaneBlock(seg, w, st, sum);
         };
     }
     void accumulateLanes(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) const override
     {
-        if constexpr (requires { Derived::accumulateLaneBlock(seg, w, st, sum); })
-            Derived::accumulateLaneBlock(seg, w, st, sum);
+        if constexpr (requires(const Derived& d) { d.accumulateLaneBlock(seg, w, st, sum); })
+            self().accumulateLaneBlock(seg, w, st, sum);
     }
     bool skip(const SkipSpan& span, MeasureState& st) const override
     {

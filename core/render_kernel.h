@@ -359,7 +359,7 @@ private:
     /// The segments [firsts[l], firsts[l] + span) of the rays in lanes[0..nl), into mBlock*.
     void samplePacket(const int* lanes, const int64_t* firsts, int nl, int span)
     {
-        DenseSampler::Lanes l;
+        DenseSampler::Lanes& l = mLanes;
         l.count = nl;
         for (int k = 0; k < nl; ++k) {
             const RaySamples::FloatSteps f = mRays[lanes[k]]->floatSteps();
@@ -401,6 +401,23 @@ private:
                         mBlockGx[b] = gv[0], mBlockGy[b] = gv[1], mBlockGz[b] = gv[2];
                     }
                 }
+            }
+        }
+    }
+
+    /// The box-local position of every cell of the block (RaySamples::floatPosition, from
+    /// the lanes samplePacket set up), for the measures that read positions.
+    void lanePositions(int span)
+    {
+        const DenseSampler::Lanes& l = mLanes;
+        for (int i = 0; i < span; ++i) {
+            const int row = i * kPacket;
+#pragma omp simd
+            for (int r = 0; r < kPacket; ++r) {
+                const float u = float(l.k[r] + i);
+                mBlockX[row + r] = l.bx[r] + u * l.dx[r];
+                mBlockY[row + r] = l.by[r] + u * l.dy[r];
+                mBlockZ[row + r] = l.bz[r] + u * l.dz[r];
             }
         }
     }
@@ -509,6 +526,10 @@ private:
         seg.s = mBlockS;
         seg.g = (mInputs & kNeedGradient) ? mBlockG : nullptr;
         seg.first = first, seg.count = count;
+        if (mInputs & kNeedPosition) {
+            lanePositions(span);
+            seg.x = mBlockX, seg.y = mBlockY, seg.z = mBlockZ;
+        }
         const int cells = span * kPacket;
         std::fill(mSumBlock, mSumBlock + cells, 0.0f);
         MeasureState* st[kPacket];
@@ -882,6 +903,10 @@ private:
     alignas(64) float mBlockC[3][Segment::kCapacity * kPacket];  // c_src (premultiplied)
     alignas(64) float mBlockBeta[Segment::kCapacity * kPacket];  // β (ibatm)
     alignas(64) float mSumBlock[Segment::kCapacity * kPacket];   // Σ w·δ (ibatm, lane path)
+    alignas(64) float mBlockX[Segment::kCapacity * kPacket];     // positions (kNeedPosition)
+    alignas(64) float mBlockY[Segment::kCapacity * kPacket];
+    alignas(64) float mBlockZ[Segment::kCapacity * kPacket];
+    DenseSampler::Lanes mLanes;  // the packet's rays as samplePacket set them up
 
     // Per ray segment.
     Segment mSeg;

@@ -26,6 +26,7 @@
 /// @endcode
 #pragma once
 
+#include "core/lane_deltas.h"
 #include "core/measure.h"
 #include "core/param_dict.h"
 #include "core/volume.h"
@@ -87,6 +88,14 @@ public:
         st.v[0] = std::max(st.v[0], imp);
         return delta;
     }
+    /// The float path for a packet of segments in lock-step: I at every cell, then its
+    /// running max as max_intensity takes s's.
+    void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) const
+    {
+        alignas(64) float imp[Segment::kCapacity * LaneSegments::kLanes];
+        lanePositionValues(seg, imp, [this](float x, float y, float z) { return importance(x, y, z); });
+        laneMaxDeltas(imp, seg, w, st, sum);
+    }
     /// I ≤ 1, so once the ray has reached the focus nothing can rise again.
     bool isSaturated(const MeasureState& st, float, float) const { return st.v[0] >= 1.0f; }
 
@@ -106,10 +115,10 @@ private:
         const Real dy = (y - Real(mLocalCenter[1])) * Real(mSpacing[1]);
         const Real dz = (z - Real(mLocalCenter[2])) * Real(mSpacing[2]);
         const Real r = std::sqrt(dx * dx + dy * dy + dz * dz);
-        if (r <= Real(mInner)) return Real(1);
-        if (r >= Real(mOuter)) return Real(0);
         const Real t = (Real(mOuter) - r) / (Real(mOuter) - Real(mInner));
-        return t * t * (Real(3) - Real(2) * t);  // smoothstep: no kink at either edge
+        const Real smooth = t * t * (Real(3) - Real(2) * t);  // smoothstep: no kink at either edge
+        // Selects, not branches, so the lane loop vectorises (t is unused outside the falloff).
+        return r <= Real(mInner) ? Real(1) : (r >= Real(mOuter) ? Real(0) : smooth);
     }
 
     bool mWorld = false;

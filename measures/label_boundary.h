@@ -35,6 +35,7 @@
 #pragma once
 
 #include "core/errors.h"
+#include "core/lane_deltas.h"
 #include "core/measure.h"
 #include "core/param_dict.h"
 #include "core/volume.h"
@@ -119,6 +120,15 @@ public:
         const Real delta = std::max(Real(0), m - st.v[0]);
         st.v[0] = m;
         return delta;
+    }
+
+    /// The float path for a packet of segments in lock-step: m at every cell, then its
+    /// rise from the previous sample.
+    void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) const
+    {
+        alignas(64) float m[Segment::kCapacity * LaneSegments::kLanes];
+        lanePositionValues(seg, m, [this](float x, float y, float z) { return mMask.sample(x, y, z); });
+        lanePreviousDeltas(m, seg, w, st, sum, [](float v, float previous) { return std::max(0.0f, v - previous); });
     }
 
     std::string toString() const override

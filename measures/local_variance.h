@@ -24,6 +24,7 @@
 /// @endcode
 #pragma once
 
+#include "core/lane_deltas.h"
 #include "core/measure.h"
 #include "core/param_dict.h"
 #include "core/volume.h"
@@ -68,6 +69,14 @@ public:
         const Real delta = std::max(Real(0), v - st.v[0]);
         st.v[0] = std::max(st.v[0], v);
         return delta;
+    }
+    /// The float path for a packet of segments in lock-step: the field at every cell,
+    /// then its running max.
+    void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) const
+    {
+        alignas(64) float v[Segment::kCapacity * LaneSegments::kLanes];
+        lanePositionValues(seg, v, [this](float x, float y, float z) { return mVariance.sample(x, y, z); });
+        laneMaxDeltas(v, seg, w, st, sum);
     }
     /// The field is at most 1, so a running max of 1 can never rise again.
     bool isSaturated(const MeasureState& st, float, float) const { return st.v[0] >= 1.0f; }

@@ -78,7 +78,11 @@ void timeRenders(benchmark::State& state, const Volume& vol, const RenderSetting
 
 void run(benchmark::State& state, Mode mode, std::vector<std::string> measures)
 {
-    timeRenders(state, mlVolume(), peerView(mode, measures, int(state.range(0))));
+    RenderSettings s = peerView(mode, measures, int(state.range(0)));
+    // As render() does: measures that precompute from the volume (outside the timing).
+    for (auto& m : s.compositing.measures)
+        if (auto bound = m.measure->bind(mlVolume())) m.measure = std::move(bound);
+    timeRenders(state, mlVolume(), s);
 }
 
 /// Six repetitions in ms of wall time, with their minimum: the machines are shared, and
@@ -105,6 +109,10 @@ BENCHMARK_CAPTURE(run, ibatm_all_six, Mode::Ibatm,
                    "intensity_difference", "depth"})
     ->Apply(threadArgs);
 BENCHMARK_CAPTURE(run, mgmp, Mode::Mgmp, {})->Apply(threadArgs);
+// Measures that read the sample's position (default parameters: a focus sphere in the
+// middle of the box; the variance over 5³ voxels).
+BENCHMARK_CAPTURE(run, ibatm_focus_context, Mode::Ibatm, {"focus_context"})->Apply(threadArgs);
+BENCHMARK_CAPTURE(run, ibatm_local_variance, Mode::Ibatm, {"local_variance"})->Apply(threadArgs);
 
 /// The Marschner–Lobb volume stored as `type`: its range mapped onto the type's (integer
 /// types rounded), so the normalised values match the float32 volume's to the type's

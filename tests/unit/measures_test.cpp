@@ -271,7 +271,14 @@ TEST_P(EveryMeasure, LanePathMatchesSegmentPathBitForBit)
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     for (int trial = 0; trial < 50; ++trial) {
         alignas(64) float s[kRows * kLanes], g[kRows * kLanes], sum[kRows * kLanes] = {};
-        for (int b = 0; b < kRows * kLanes; ++b) s[b] = u(rng), g[b] = u(rng);
+        alignas(64) float x[kRows * kLanes], y[kRows * kLanes], z[kRows * kLanes];
+        const auto& dims = bindVolume().geometry().dims;
+        // Positions over the bind volume's box and a voxel beyond it (clamped reads).
+        auto coordinate = [&](int a) { return -1.0f + u(rng) * float(dims[a] + 1); };
+        for (int b = 0; b < kRows * kLanes; ++b) {
+            s[b] = u(rng), g[b] = u(rng);
+            x[b] = coordinate(0), y[b] = coordinate(1), z[b] = coordinate(2);
+        }
         int64_t first[kLanes] = {};
         int count[kLanes] = {};
         float stepOverL[kLanes] = {};
@@ -288,13 +295,17 @@ TEST_P(EveryMeasure, LanePathMatchesSegmentPathBitForBit)
         LaneSegments seg;
         seg.lanes = lanes, seg.span = kRows, seg.s = s, seg.g = g, seg.first = first, seg.count = count;
         seg.stepOverL = stepOverL;
+        seg.x = x, seg.y = y, seg.z = z;
         const float w = 0.25f + u(rng);
         m->accumulateLanes(seg, w, st, sum);
         for (int l = 0; l < lanes; ++l) {
             Segment one;
             one.first = first[l], one.count = count[l], one.stepOverL = stepOverL[l];
             float ownSum[kRows] = {};
-            for (int i = 0; i < count[l]; ++i) one.s[i] = s[i * kLanes + l], one.g[i] = g[i * kLanes + l];
+            for (int i = 0; i < count[l]; ++i) {
+                const int b = i * kLanes + l;
+                one.s[i] = s[b], one.g[i] = g[b], one.x[i] = x[b], one.y[i] = y[b], one.z[i] = z[b];
+            }
             m->accumulate(one, w, own[l], ownSum);
             for (int i = 0; i < count[l]; ++i)
                 ASSERT_EQ(std::bit_cast<uint32_t>(sum[i * kLanes + l]), std::bit_cast<uint32_t>(ownSum[i]))
