@@ -1,4 +1,4 @@
-# dvr of bench_peer_view, config hash fnv1a64:5239512a1f15022f
+# dvr of bench_peer_view, config hash fnv1a64:d86312f75f4ccd40
 volume:
   generator: marschner_lobb
   size: 256

@@ -1,4 +1,4 @@
-# ibatm_mi of bench_peer_view, config hash fnv1a64:cc6f067443ed63f0
+# ibatm_mi of bench_peer_view, config hash fnv1a64:b109581b56f78b59
 volume:
   generator: marschner_lobb
   size: 256

@@ -1,4 +1,4 @@
-# ibatm_mi_mg of bench_peer_view, config hash fnv1a64:c4b2fbe504f04a5d
+# ibatm_mi_mg of bench_peer_view, config hash fnv1a64:373153dd9078963e
 volume:
   generator: marschner_lobb
   size: 256

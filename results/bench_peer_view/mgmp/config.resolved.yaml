@@ -1,4 +1,4 @@
-# mgmp of bench_peer_view, config hash fnv1a64:fe2388467d662ae0
+# mgmp of bench_peer_view, config hash fnv1a64:ac9485f300bf02e9
 volume:
   generator: marschner_lobb
   size: 256

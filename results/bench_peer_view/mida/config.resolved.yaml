@@ -1,4 +1,4 @@
-# mida of bench_peer_view, config hash fnv1a64:72bd685602a49e20
+# mida of bench_peer_view, config hash fnv1a64:bf12cd277fbb8829
 volume:
   generator: marschner_lobb
   size: 256

@@ -1,4 +1,4 @@
-# mip of bench_peer_view, config hash fnv1a64:f35be607e1319bf5
+# mip of bench_peer_view, config hash fnv1a64:520f2ab812d06396
 volume:
   generator: marschner_lobb
   size: 256

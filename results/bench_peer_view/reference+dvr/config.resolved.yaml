@@ -1,4 +1,4 @@
-# reference+dvr of bench_peer_view, config hash fnv1a64:5c6359fc53dda21d
+# reference+dvr of bench_peer_view, config hash fnv1a64:03dff2ba77c8e1fe
 volume:
   generator: marschner_lobb
   size: 256

@@ -1,4 +1,4 @@
-# reference+ibatm_mi of bench_peer_view, config hash fnv1a64:fbfcc653bc5e4b6a
+# reference+ibatm_mi of bench_peer_view, config hash fnv1a64:8a67b7122abe9df3
 volume:
   generator: marschner_lobb
   size: 256

@@ -1,4 +1,4 @@
-# reference+ibatm_mi_mg of bench_peer_view, config hash fnv1a64:517c0cb769dccd4b
+# reference+ibatm_mi_mg of bench_peer_view, config hash fnv1a64:7580d1ef264bb0e4
 volume:
   generator: marschner_lobb
   size: 256

@@ -1,4 +1,4 @@
-# reference+mgmp of bench_peer_view, config hash fnv1a64:9b5257cb105f30f6
+# reference+mgmp of bench_peer_view, config hash fnv1a64:891ae62c0cdfbc37
 volume:
   generator: marschner_lobb
   size: 256

@@ -1,4 +1,4 @@
-# reference+mida of bench_peer_view, config hash fnv1a64:9f95df118122e122
+# reference+mida of bench_peer_view, config hash fnv1a64:234c91ba01475c6b
 volume:
   generator: marschner_lobb
   size: 256

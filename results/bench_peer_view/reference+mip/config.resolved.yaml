@@ -1,4 +1,4 @@
-# reference+mip of bench_peer_view, config hash fnv1a64:bb688f85a1c4b0ab
+# reference+mip of bench_peer_view, config hash fnv1a64:e0e4d6ba839d2384
 volume:
   generator: marschner_lobb
   size: 256

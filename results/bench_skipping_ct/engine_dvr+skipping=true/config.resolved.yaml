@@ -1,4 +1,4 @@
-# engine_dvr+skipping=true of bench_skipping_ct, config hash fnv1a64:f45564584e4e2b06
+# engine_dvr+skipping=true of bench_skipping_ct, config hash fnv1a64:11f091fe27a69da7
 volume:
   path: /work/shared/data/engine_256x256x128_uint8.nhdr
   spacing: [1, 1, 1]

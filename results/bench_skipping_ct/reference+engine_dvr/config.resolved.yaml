@@ -1,4 +1,4 @@
-# reference+engine_dvr of bench_skipping_ct, config hash fnv1a64:b908a2c9eba492d0
+# reference+engine_dvr of bench_skipping_ct, config hash fnv1a64:f8c7e33311e5aaf9
 volume:
   path: /work/shared/data/engine_256x256x128_uint8.nhdr
   spacing: [1, 1, 1]
