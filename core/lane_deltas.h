@@ -9,8 +9,11 @@
 
 #include "core/measure.h"
 #include "core/select_bits.h"
+#include "core/voxel_field.h"
 
 #include <cmath>
+#include <cstdint>
+#include <limits>
 
 namespace ibatm {
 
@@ -99,6 +102,17 @@ inline void lanePositionValues(const LaneSegments& seg, float* __restrict out, F
     const int cells = seg.span * LaneSegments::kLanes;
 #pragma omp simd
     for (int b = 0; b < cells; ++b) out[b] = f(x[b], y[b], z[b]);
+}
+
+/// out[b] = `field` read trilinearly at every cell's position (VoxelField::sample, the
+/// same bits), with 32-bit voxel offsets where they fit: 16-wide gathers instead of 8
+/// (local_variance on the peers' view, one thread, 275 → 220 ms).
+inline void laneFieldValues(const VoxelField& field, const LaneSegments& seg, float* out)
+{
+    if (field.values.size() < size_t(std::numeric_limits<int32_t>::max()))
+        lanePositionValues(seg, out, [&](float x, float y, float z) { return field.sample<float, int32_t>(x, y, z); });
+    else
+        lanePositionValues(seg, out, [&](float x, float y, float z) { return field.sample<float>(x, y, z); });
 }
 
 /// Measures whose δ is a per-ray constant after the first sample (depth: Δ/L).

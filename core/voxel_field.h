@@ -27,21 +27,23 @@ struct VoxelField {
         return size_t(i + dims[0] * (j + dims[1] * k));
     }
 
-    template <class Real>
+    template <class Real, class Index = int64_t>
     Real sample(Real x, Real y, Real z) const
     {
-        int64_t i0[3], i1[3];
+        Index i0[3], i1[3];
         Real f[3];
         const Real p[3] = {x, y, z};
+        const float* __restrict data = values.data();
         for (int a = 0; a < 3; ++a) {
             const Real hi = Real(dims[a] - 1);
             const Real c = std::clamp(p[a], Real(0), hi);
-            i0[a] = std::min(int64_t(c), dims[a] - 1);
-            i1[a] = std::min(i0[a] + 1, dims[a] - 1);
+            i0[a] = std::min(Index(c), Index(dims[a] - 1));
+            i1[a] = std::min(Index(i0[a] + 1), Index(dims[a] - 1));
             f[a] = c - Real(i0[a]);
         }
+        const Index sy = Index(dims[0]), sz = Index(dims[0] * dims[1]);
         auto v = [&](int dx, int dy, int dz) {
-            return Real(values[index(dx ? i1[0] : i0[0], dy ? i1[1] : i0[1], dz ? i1[2] : i0[2])]);
+            return Real(data[(dx ? i1[0] : i0[0]) + sy * (dy ? i1[1] : i0[1]) + sz * (dz ? i1[2] : i0[2])]);
         };
         const Real c00 = v(0, 0, 0) + f[0] * (v(1, 0, 0) - v(0, 0, 0));
         const Real c10 = v(0, 1, 0) + f[0] * (v(1, 1, 0) - v(0, 1, 0));

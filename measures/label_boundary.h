@@ -127,7 +127,7 @@ public:
     void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) const
     {
         alignas(64) float m[Segment::kCapacity * LaneSegments::kLanes];
-        lanePositionValues(seg, m, [this](float x, float y, float z) { return mMask.sample(x, y, z); });
+        laneFieldValues(mMask, seg, m);
         lanePreviousDeltas(m, seg, w, st, sum, [](float v, float previous) { return std::max(0.0f, v - previous); });
     }
 

@@ -75,7 +75,7 @@ public:
     void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) const
     {
         alignas(64) float v[Segment::kCapacity * LaneSegments::kLanes];
-        lanePositionValues(seg, v, [this](float x, float y, float z) { return mVariance.sample(x, y, z); });
+        laneFieldValues(mVariance, seg, v);
         laneMaxDeltas(v, seg, w, st, sum);
     }
     /// The field is at most 1, so a running max of 1 can never rise again.
