@@ -87,6 +87,15 @@ inline __m512 lerp(__m512 wa, __m512 a, __m512 wb, __m512 c)
     return _mm512_add_ps(_mm512_mul_ps(wa, a), _mm512_mul_ps(wb, c));
 }
 
+/// (1 − f)·lo + f·hi, where lo and hi take 128-bit quarters of a (low half) and d (high
+/// half) as the shuffle immediates Lo and Hi select: the z and x steps of the gradient loop.
+template <int Lo, int Hi>
+inline __m512 lerpQuarters(__m512 a, __m512 d, __m512 f)
+{
+    return lerp(_mm512_sub_ps(_mm512_set1_ps(1.0f), f), _mm512_shuffle_f32x4(a, d, Lo), f,
+                _mm512_shuffle_f32x4(a, d, Hi));
+}
+
 /// out[i·16 + r] = s at lane r's sample i, i < n.
 inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* out)
 {
@@ -140,23 +149,21 @@ inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, c
         const __m512 fy = _mm512_permutexvar_ps(_mm512_set1_epi32(j), c.fy);
         return lerp(_mm512_sub_ps(one, fy), row(p, p + sz), fy, row(p + sy, p + sz + sy));
     };
-    // Lanes j, j + 1 interpolated in z: {x0, x1 of lane j | x0, x1 of lane j + 1}.
+    // Lane j's weight f in lanes 8h … 8h + 7 for lanes j + h (pairs) or 4q … 4q + 3 for j + q (quads).
     const __m512i pairLanes = _mm512_set_epi32(1, 1, 1, 1, 1, 1, 1, 1, 0, 0, 0, 0, 0, 0, 0, 0);
+    const __m512i quadLanes = _mm512_set_epi32(3, 3, 3, 3, 2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0);
+    auto weights = [](__m512i lanes, int j, __m512 f) {
+        return _mm512_permutexvar_ps(_mm512_add_epi32(lanes, _mm512_set1_epi32(j)), f);
+    };
+    // Lanes j, j + 1 interpolated in z: {x0, x1 of lane j | x0, x1 of lane j + 1}.
     auto alongZ = [&](const Cells16& c, int j) {
-        const __m512 a = alongY(c, j), d = alongY(c, j + 1);
-        const __m512 z0 = _mm512_shuffle_f32x4(a, d, _MM_SHUFFLE(1, 0, 1, 0));
-        const __m512 z1 = _mm512_shuffle_f32x4(a, d, _MM_SHUFFLE(3, 2, 3, 2));
-        const __m512 fz = _mm512_permutexvar_ps(_mm512_add_epi32(pairLanes, _mm512_set1_epi32(j)), c.fz);
-        return lerp(_mm512_sub_ps(one, fz), z0, fz, z1);
+        return lerpQuarters<_MM_SHUFFLE(1, 0, 1, 0), _MM_SHUFFLE(3, 2, 3, 2)>(alongY(c, j), alongY(c, j + 1),
+                                                                            weights(pairLanes, j, c.fz));
     };
     // Lanes j … j + 3 interpolated in x: lane j + q's {s, ∇s/G} in the q-th quarter.
-    const __m512i quadLanes = _mm512_set_epi32(3, 3, 3, 3, 2, 2, 2, 2, 1, 1, 1, 1, 0, 0, 0, 0);
     auto alongX = [&](const Cells16& c, int j) {
-        const __m512 a = alongZ(c, j), d = alongZ(c, j + 2);
-        const __m512 x0 = _mm512_shuffle_f32x4(a, d, _MM_SHUFFLE(2, 0, 2, 0));
-        const __m512 x1 = _mm512_shuffle_f32x4(a, d, _MM_SHUFFLE(3, 1, 3, 1));
-        const __m512 fx = _mm512_permutexvar_ps(_mm512_add_epi32(quadLanes, _mm512_set1_epi32(j)), c.fx);
-        return lerp(_mm512_sub_ps(one, fx), x0, fx, x1);
+        return lerpQuarters<_MM_SHUFFLE(2, 0, 2, 0), _MM_SHUFFLE(3, 1, 3, 1)>(alongZ(c, j), alongZ(c, j + 2),
+                                                                            weights(quadLanes, j, c.fx));
     };
     // Lane j's channel c sits at 4j + c; split the four quarters' records into channels.
     const __m512i lo = _mm512_set_epi32(29, 25, 21, 17, 13, 9, 5, 1, 28, 24, 20, 16, 12, 8, 4, 0);
