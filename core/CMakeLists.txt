@@ -19,6 +19,9 @@ target_include_directories(ibatm_plugin_api INTERFACE
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}> $<INSTALL_INTERFACE:include/ibatm>)
 target_compile_features(ibatm_plugin_api INTERFACE cxx_std_20)
 target_link_libraries(ibatm_plugin_api INTERFACE yaml-cpp)
+# A plugin's lane path (core/lane_deltas.h's loops) vectorises by `#pragma omp simd` and
+# must give its per-sample step's bits: no FMA contraction, as for the built-ins.
+target_compile_options(ibatm_plugin_api INTERFACE -fopenmp-simd -ffp-contract=off)
 
 # Fused multiply-adds would make a metric's rounding depend on whether the vectoriser
 # computes a pixel in a loop's vector body or its scalar remainder, i.e. on buffer

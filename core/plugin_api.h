@@ -31,9 +31,10 @@
 
 namespace ibatm {
 
-/// Bump whenever Measure, SegmentT, MeasureStateT, SkipSpan, MeasureInfo, MeasureRegistry
-/// or ParamDict change layout or meaning: a plugin built against another value is refused.
-constexpr int kMeasurePluginAbi = 2;  // 2: Measure gained the lane path
+/// Bump whenever Measure, SegmentT, MeasureStateT, SkipSpan, LaneSegments, MeasureInfo,
+/// MeasureRegistry or ParamDict change layout or meaning: a plugin built against another
+/// value is refused.
+constexpr int kMeasurePluginAbi = 3;  // 2: Measure gained the lane path; 3: LaneSegments positions
 
 }  // namespace ibatm
 

@@ -15,6 +15,7 @@
 /// plugins: [libiso_crossing.so]
 /// compositing: {weights: {iso_crossing: 0.5}, measures: {iso_crossing: {level: 0.3}}}
 /// @endcode
+#include "core/lane_deltas.h"
 #include "core/plugin_api.h"
 
 #include <string>
@@ -47,6 +48,16 @@ public:
         const Real delta = st.v[0] * (Real(1) - below);  // was below, is not any more
         st.v[0] = below;
         return delta;
+    }
+    /// Optional, for speed: the packet of 16 ray segments in lock-step (the kernel uses it
+    /// when every active measure has one). "Below" at every cell, then the previous-sample
+    /// loop of core/lane_deltas.h with step's operations, so the bits are step's.
+    void accumulateLaneBlock(const LaneSegments& seg, float w, MeasureState* const* st, float* sum) const
+    {
+        alignas(64) float below[Segment::kCapacity * LaneSegments::kLanes];
+        const int cells = seg.span * LaneSegments::kLanes;
+        for (int b = 0; b < cells; ++b) below[b] = seg.s[b] < mLevel ? 1.0f : 0.0f;
+        lanePreviousDeltas(below, seg, w, st, sum, [](float now, float before) { return before * (1.0f - now); });
     }
     /// Exact skipping: a span wholly below the level ends below it with no crossing; one
     /// wholly above ends above it, crossing only at its first sample if the ray came from
