@@ -22,10 +22,14 @@ struct VoxelField {
     std::array<int64_t, 3> dims{1, 1, 1};
     std::vector<float> values = {0.0f};  ///< x fastest
 
-    size_t index(int64_t i, int64_t j, int64_t k) const
+    /// The linear offset of voxel (i, j, k), in `Index` arithmetic (sample() reads with
+    /// 32-bit offsets where they fit).
+    template <class Index = int64_t>
+    Index offset(Index i, Index j, Index k) const
     {
-        return size_t(i + dims[0] * (j + dims[1] * k));
+        return i + Index(dims[0]) * (j + Index(dims[1]) * k);
     }
+    size_t index(int64_t i, int64_t j, int64_t k) const { return size_t(offset(i, j, k)); }
 
     template <class Real, class Index = int64_t>
     Real sample(Real x, Real y, Real z) const
@@ -41,9 +45,8 @@ struct VoxelField {
             i1[a] = std::min(Index(i0[a] + 1), Index(dims[a] - 1));
             f[a] = c - Real(i0[a]);
         }
-        const Index sy = Index(dims[0]), sz = Index(dims[0] * dims[1]);
         auto v = [&](int dx, int dy, int dz) {
-            return Real(data[(dx ? i1[0] : i0[0]) + sy * (dy ? i1[1] : i0[1]) + sz * (dz ? i1[2] : i0[2])]);
+            return Real(data[offset<Index>(dx ? i1[0] : i0[0], dy ? i1[1] : i0[1], dz ? i1[2] : i0[2])]);
         };
         const Real c00 = v(0, 0, 0) + f[0] * (v(1, 0, 0) - v(0, 0, 0));
         const Real c10 = v(0, 1, 0) + f[0] * (v(1, 1, 0) - v(0, 1, 0));
