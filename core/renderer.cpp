@@ -78,8 +78,10 @@ RenderResult render(Volume& volume, const RenderSettings& unbound)
 {
     // Measures that precompute from the volume get their bound copies.
     RenderSettings settings = unbound;
+    const auto bindStart = std::chrono::steady_clock::now();
     for (auto& m : settings.compositing.measures)
         if (auto bound = m.measure->bind(volume)) m.measure = std::move(bound);
+    const double bindMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bindStart).count();
     double gradientMs = 0;
     if (requiredInputs(settings) & kNeedGradient) {
         const auto start = std::chrono::steady_clock::now();
@@ -97,6 +99,7 @@ RenderResult render(Volume& volume, const RenderSettings& unbound)
                                                              : renderFast(volume, settings);
     r.stats.gradientMs = gradientMs;
     r.stats.skipGridMs = skipGridMs;
+    r.stats.bindMs = bindMs;
     return r;
 }
 

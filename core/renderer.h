@@ -14,6 +14,7 @@ struct RenderStats {
     double renderMs = 0;           ///< rendering alone (after loading and gradients)
     double gradientMs = 0;         ///< gradient precomputation, when needed
     double skipGridMs = 0;         ///< building the macro cells for empty-space skipping
+    double bindMs = 0;             ///< measures' precomputation from the volume (Measure::bind)
     int threads = 0;
     int width = 0, height = 0;
     int64_t rays = 0;              ///< rays that meet the volume

@@ -8,7 +8,7 @@
 
 namespace ibatm {
 
-/// The stats as one JSON object (render_ms, load_ms, gradient_ms, skip_grid_ms, threads, width,
+/// The stats as one JSON object (render_ms, load_ms, gradient_ms, skip_grid_ms, bind_ms, threads, width,
 /// height, rays, samples_nominal, samples_evaluated).
 std::string statsJson(const RenderStats& stats, double loadMs);
 

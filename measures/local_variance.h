@@ -30,6 +30,10 @@
 #include "core/volume.h"
 #include "core/voxel_field.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+#include <tbb/parallel_reduce.h>
+
 #include <algorithm>
 #include <memory>
 #include <string>
@@ -92,40 +96,65 @@ public:
         const size_t n = values.values.size();
         std::vector<float> mean = std::move(values.values);
         std::vector<float> meanSq(n);
-        for (size_t v = 0; v < n; ++v) meanSq[v] = mean[v] * mean[v];
+        const tbb::blocked_range<size_t> all(0, n, 1 << 16);
+        tbb::parallel_for(all, [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t v = r.begin(); v != r.end(); ++v) meanSq[v] = mean[v] * mean[v];
+        });
         // The clipped box is a product of 1-D windows, so its mean is three 1-D means.
         for (int axis = 0; axis < 3; ++axis) {
             boxMean(mean, d, axis, radius);
             boxMean(meanSq, d, axis, radius);
         }
         out.values.resize(n);
-        float largest = 0;
-        for (size_t v = 0; v < n; ++v) {
-            out.values[v] = std::max(0.0f, meanSq[v] - mean[v] * mean[v]);
-            largest = std::max(largest, out.values[v]);
-        }
-        for (auto& v : out.values) v = largest > 0 ? std::min(1.0f, v / largest) : 0.0f;
+        // A max is exact in any order, so the parallel reduction is deterministic.
+        const float largest = tbb::parallel_reduce(
+            all, 0.0f,
+            [&](const tbb::blocked_range<size_t>& r, float m) {
+                for (size_t v = r.begin(); v != r.end(); ++v) {
+                    out.values[v] = std::max(0.0f, meanSq[v] - mean[v] * mean[v]);
+                    m = std::max(m, out.values[v]);
+                }
+                return m;
+            },
+            [](float a, float b) { return std::max(a, b); });
+        tbb::parallel_for(all, [&](const tbb::blocked_range<size_t>& r) {
+            for (size_t v = r.begin(); v != r.end(); ++v)
+                out.values[v] = largest > 0 ? std::min(1.0f, out.values[v] / largest) : 0.0f;
+        });
         return out;
     }
 
 private:
-    /// Replaces `f` by its mean over [i−r, i+r] ∩ [0, n−1] along `axis` (running sums in double).
+    /// Replaces `f` by its mean over [i−r, i+r] ∩ [0, n−1] along `axis` (prefix sums in
+    /// double). Up to kBlock neighbouring lines go together, so that a pass along y or z
+    /// reads memory in order instead of one voxel per cache line, and blocks of lines run
+    /// on every core; each line's sums are the same operations in the same order.
     static void boxMean(std::vector<float>& f, const std::array<int64_t, 3>& d, int axis, int r)
     {
+        constexpr int64_t kBlock = 64;
         const int64_t n = d[axis];
         const int64_t stride = axis == 0 ? 1 : (axis == 1 ? d[0] : d[0] * d[1]);
-        const int64_t lines = d[0] * d[1] * d[2] / n;
-        std::vector<double> prefix(size_t(n + 1));
-        for (int64_t line = 0; line < lines; ++line) {
-            // The first voxel of this line: every index with the axis coordinate 0.
-            const int64_t outer = line / stride, inner = line % stride;
-            const int64_t base = outer * stride * n + inner;
-            for (int64_t i = 0; i < n; ++i) prefix[size_t(i + 1)] = prefix[size_t(i)] + f[size_t(base + i * stride)];
-            for (int64_t i = 0; i < n; ++i) {
-                const int64_t lo = std::max<int64_t>(0, i - r), hi = std::min<int64_t>(n - 1, i + r);
-                f[size_t(base + i * stride)] = float((prefix[size_t(hi + 1)] - prefix[size_t(lo)]) / double(hi - lo + 1));
+        const int64_t outers = d[0] * d[1] * d[2] / (n * stride);
+        const int64_t blocks = (stride + kBlock - 1) / kBlock;
+        tbb::parallel_for(tbb::blocked_range<int64_t>(0, outers * blocks), [&](const tbb::blocked_range<int64_t>& range) {
+            std::vector<double> prefix(size_t((n + 1) * kBlock));
+            for (int64_t t = range.begin(); t != range.end(); ++t) {
+                // Lines inner … inner + width − 1 of this outer index: voxel i of line j
+                // sits at base + j + i·stride.
+                const int64_t outer = t / blocks, inner = (t % blocks) * kBlock;
+                const int64_t width = std::min(kBlock, stride - inner), base = outer * stride * n + inner;
+                for (int64_t j = 0; j < width; ++j) prefix[size_t(j)] = 0.0;
+                for (int64_t i = 0; i < n; ++i)
+                    for (int64_t j = 0; j < width; ++j)
+                        prefix[size_t((i + 1) * kBlock + j)] = prefix[size_t(i * kBlock + j)] + f[size_t(base + j + i * stride)];
+                for (int64_t i = 0; i < n; ++i) {
+                    const int64_t lo = std::max<int64_t>(0, i - r), hi = std::min<int64_t>(n - 1, i + r);
+                    for (int64_t j = 0; j < width; ++j)
+                        f[size_t(base + j + i * stride)] = float(
+                            (prefix[size_t((hi + 1) * kBlock + j)] - prefix[size_t(lo * kBlock + j)]) / double(hi - lo + 1));
+                }
             }
-        }
+        });
     }
 
     int mRadius;

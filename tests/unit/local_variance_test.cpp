@@ -6,7 +6,7 @@
 
 #include <gtest/gtest.h>
 
-#include <random>
+#include <array>
 
 namespace ibatm {
 namespace {
@@ -24,28 +24,30 @@ TEST(LocalVariance, StepEdgeHasItsVarianceOnlyNextToTheEdge)
 
 TEST(LocalVariance, MatchesABruteForceClippedWindow)
 {
-    std::mt19937 rng(5);
-    const std::array<int64_t, 3> dims{9, 7, 5};
-    const Volume vol = test::makeRandomVolume(5, dims);
-    const int r = 2;
-    const VoxelField f = LocalVariance::varianceField(voxelValues(vol), r);
-    std::vector<double> brute(f.values.size());
-    double largest = 0;
-    for (int64_t k = 0; k < dims[2]; ++k)
-        for (int64_t j = 0; j < dims[1]; ++j)
-            for (int64_t i = 0; i < dims[0]; ++i) {
-                double sum = 0, sum2 = 0, n = 0;
-                for (int64_t c = std::max<int64_t>(0, k - r); c <= std::min(dims[2] - 1, k + r); ++c)
-                    for (int64_t b = std::max<int64_t>(0, j - r); b <= std::min(dims[1] - 1, j + r); ++b)
-                        for (int64_t a = std::max<int64_t>(0, i - r); a <= std::min(dims[0] - 1, i + r); ++a) {
-                            const double s = vol.dense->values()[f.index(a, b, c)];
-                            sum += s, sum2 += s * s, n += 1;
-                        }
-                const double var = sum2 / n - (sum / n) * (sum / n);
-                brute[f.index(i, j, k)] = var;
-                largest = std::max(largest, var);
-            }
-    for (size_t v = 0; v < brute.size(); ++v) EXPECT_NEAR(f.values[v], brute[v] / largest, kFieldTolerance) << v;
+    // 70 × 3 × 4: the y and z passes take their lines in blocks of 64, the last one partial.
+    for (const std::array<int64_t, 3> dims : {std::array<int64_t, 3>{9, 7, 5}, std::array<int64_t, 3>{70, 3, 4}}) {
+        const Volume vol = test::makeRandomVolume(5, dims);
+        const int r = 2;
+        const VoxelField f = LocalVariance::varianceField(voxelValues(vol), r);
+        std::vector<double> brute(f.values.size());
+        double largest = 0;
+        for (int64_t k = 0; k < dims[2]; ++k)
+            for (int64_t j = 0; j < dims[1]; ++j)
+                for (int64_t i = 0; i < dims[0]; ++i) {
+                    double sum = 0, sum2 = 0, n = 0;
+                    for (int64_t c = std::max<int64_t>(0, k - r); c <= std::min(dims[2] - 1, k + r); ++c)
+                        for (int64_t b = std::max<int64_t>(0, j - r); b <= std::min(dims[1] - 1, j + r); ++b)
+                            for (int64_t a = std::max<int64_t>(0, i - r); a <= std::min(dims[0] - 1, i + r); ++a) {
+                                const double s = vol.dense->values()[f.index(a, b, c)];
+                                sum += s, sum2 += s * s, n += 1;
+                            }
+                    const double var = sum2 / n - (sum / n) * (sum / n);
+                    brute[f.index(i, j, k)] = var;
+                    largest = std::max(largest, var);
+                }
+        for (size_t v = 0; v < brute.size(); ++v)
+            EXPECT_NEAR(f.values[v], brute[v] / largest, kFieldTolerance) << dims[0] << " " << v;
+    }
 }
 
 TEST(LocalVariance, ConstantVolumeHasNoImportance)
