@@ -10,7 +10,9 @@
 #include "core/measure.h"
 #include "core/select_bits.h"
 #include "core/voxel_field.h"
+#include "core/voxel_field_avx512.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
@@ -104,15 +106,58 @@ inline void lanePositionValues(const LaneSegments& seg, float* __restrict out, F
     for (int b = 0; b < cells; ++b) out[b] = f(x[b], y[b], z[b]);
 }
 
-/// out[b] = `field` read trilinearly at every cell's position (VoxelField::sample, the
-/// same bits), with 32-bit voxel offsets where they fit: 16-wide gathers instead of 8
-/// (local_variance on the peers' view, one thread, 275 → 220 ms).
-inline void laneFieldValues(const VoxelField& field, const LaneSegments& seg, float* out)
+/// Prefetches the four voxel rows of the cell around (x, y, z) that VoxelField::sample
+/// reads (a prefetch never faults, so the far faces need no care). Always inlined: GCC
+/// deduces that a function which only prefetches has no effect and drops calls to it.
+[[gnu::always_inline]] inline void prefetchCell(const VoxelField& field, float x, float y, float z)
 {
-    if (field.values.size() < size_t(std::numeric_limits<int32_t>::max()))
-        lanePositionValues(seg, out, [&](float x, float y, float z) { return field.sample<float, int32_t>(x, y, z); });
-    else
-        lanePositionValues(seg, out, [&](float x, float y, float z) { return field.sample<float>(x, y, z); });
+    const auto& d = field.dims;
+    const int64_t i = std::min<int64_t>(int64_t(std::clamp(x, 0.0f, float(d[0] - 1))), d[0] - 1);
+    const int64_t j = std::min<int64_t>(int64_t(std::clamp(y, 0.0f, float(d[1] - 1))), std::max<int64_t>(0, d[1] - 2));
+    const int64_t k = std::min<int64_t>(int64_t(std::clamp(z, 0.0f, float(d[2] - 1))), std::max<int64_t>(0, d[2] - 2));
+    const float* b = field.values.data() + field.offset(i, j, k);
+    const int64_t sy = d[0], sz = d[0] * d[1];
+    __builtin_prefetch(b);
+    __builtin_prefetch(b + sy);
+    __builtin_prefetch(b + sz);
+    __builtin_prefetch(b + sy + sz);
+}
+
+/// out[b] = `field` read trilinearly at every cell's position (VoxelField::sample, the
+/// same bits), row by row: 32-bit voxel offsets where they fit (16-wide gathers instead
+/// of 8), with AVX-512 one 64-bit element per x-neighbour pair (voxel_field_avx512.h),
+/// and the corner lanes' voxels prefetched a few rows ahead. local_variance on the
+/// peers' view, one thread: 275 → 220 ms with 32-bit offsets, → 157–161 with the pairs
+/// and the prefetch (AVX2 build: 269 → 230 with the prefetch).
+inline void laneFieldValues(const VoxelField& field, const LaneSegments& seg, float* __restrict out)
+{
+    constexpr int kLanes = LaneSegments::kLanes;
+    constexpr int kAhead = 8;  // rows prefetched ahead, as the samplers do
+    const bool small = field.values.size() < size_t(std::numeric_limits<int32_t>::max());
+    const float* __restrict x = seg.x;
+    const float* __restrict y = seg.y;
+    const float* __restrict z = seg.z;
+    for (int i = 0; i < seg.span; ++i) {
+        const int row = i * kLanes;
+        if (i + kAhead < seg.span)
+            for (const int l : {0, 3, 12, 15}) {  // the corners of the 4 × 4 pixel block
+                const int a = row + kAhead * kLanes + l;
+                prefetchCell(field, x[a], y[a], z[a]);
+            }
+#if defined(__AVX512F__)
+        if (small && field.dims[0] >= 2) {
+            avx512::fieldValues16(field, x + row, y + row, z + row, out + row);
+            continue;
+        }
+#endif
+        if (small) {
+#pragma omp simd
+            for (int b = row; b < row + kLanes; ++b) out[b] = field.sample<float, int32_t>(x[b], y[b], z[b]);
+        } else {
+#pragma omp simd
+            for (int b = row; b < row + kLanes; ++b) out[b] = field.sample<float>(x[b], y[b], z[b]);
+        }
+    }
 }
 
 /// Measures whose δ is a per-ray constant after the first sample (depth: Δ/L).
