@@ -127,7 +127,7 @@ inline void lanePositionValues(const LaneSegments& seg, float* __restrict out, F
 /// same bits), row by row: 32-bit voxel offsets where they fit (16-wide gathers instead
 /// of 8), with AVX-512 one 64-bit element per x-neighbour pair (voxel_field_avx512.h),
 /// and the corner lanes' voxels prefetched a few rows ahead. local_variance on the
-/// peers' view, one thread: 275 → 220 ms with 32-bit offsets, → 157–161 with the pairs
+/// peers' view, one thread: 275 → 220 ms with 32-bit offsets, → 157–168 with the pairs
 /// and the prefetch (AVX2 build: 269 → 230 with the prefetch).
 inline void laneFieldValues(const VoxelField& field, const LaneSegments& seg, float* __restrict out)
 {
