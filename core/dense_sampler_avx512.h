@@ -96,28 +96,37 @@ inline __m512 lerpQuarters(__m512 a, __m512 d, __m512 f)
                 _mm512_shuffle_f32x4(a, d, Hi));
 }
 
+/// The 16 x-neighbour pairs {v[at], v[at + 1]}, each one 64-bit element of two 8-wide
+/// gathers, split into the x-low and x-high values. Made once outside a row loop, so
+/// that its permutations stay in registers. Shared by the sampler and by fields read
+/// at sample positions (voxel_field_avx512.h).
+struct PairGather {
+    [[gnu::always_inline]] void operator()(const float* v, __m512i at, __m512& lo, __m512& hi) const
+    {
+        const __m512 p0 = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_castsi512_si256(at), v, 4));
+        const __m512 p1 = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_extracti64x4_epi64(at, 1), v, 4));
+        lo = _mm512_permutex2var_ps(p0, even, p1);
+        hi = _mm512_permutex2var_ps(p0, odd, p1);
+    }
+
+    const __m512i even = _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
+    const __m512i odd = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
+};
+
 /// out[i·16 + r] = s at lane r's sample i, i < n.
 inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* out)
 {
     const __m512 one = _mm512_set1_ps(1.0f);
     const __m512i sY = _mm512_set1_epi32(g.strideY), sZ = _mm512_set1_epi32(g.strideZ);
-    const __m512i even = _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
-    const __m512i odd = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
-    // {v[b], v[b + 1]} of every lane, split into the x-low and x-high corners.
-    auto pairs = [&](__m512i at, __m512& lo, __m512& hi) {
-        const __m512 p0 = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_castsi512_si256(at), g.values, 4));
-        const __m512 p1 = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_extracti64x4_epi64(at, 1), g.values, 4));
-        lo = _mm512_permutex2var_ps(p0, even, p1);
-        hi = _mm512_permutex2var_ps(p0, odd, p1);
-    };
+    const PairGather pairs;
     for (int i = 0; i < n; ++i) {
         prefetchAhead(g, l, i, g.values, sizeof(float));
         const Cells16 c = locate16(g, l, i);
         __m512 v00, w00, v10, w10, v01, w01, v11, w11;  // v: x-low, w: x-high; yz suffix
-        pairs(c.b, v00, w00);
-        pairs(_mm512_add_epi32(c.b, sY), v10, w10);
-        pairs(_mm512_add_epi32(c.b, sZ), v01, w01);
-        pairs(_mm512_add_epi32(c.b, _mm512_add_epi32(sZ, sY)), v11, w11);
+        pairs(g.values, c.b, v00, w00);
+        pairs(g.values, _mm512_add_epi32(c.b, sY), v10, w10);
+        pairs(g.values, _mm512_add_epi32(c.b, sZ), v01, w01);
+        pairs(g.values, _mm512_add_epi32(c.b, _mm512_add_epi32(sZ, sY)), v11, w11);
         const __m512 gx = _mm512_sub_ps(one, c.fx), gy = _mm512_sub_ps(one, c.fy), gz = _mm512_sub_ps(one, c.fz);
         const __m512 a0 = lerp(gy, v00, c.fy, v10), a1 = lerp(gy, v01, c.fy, v11);
         const __m512 b0 = lerp(gy, w00, c.fy, w10), b1 = lerp(gy, w01, c.fy, w11);

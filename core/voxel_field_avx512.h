@@ -3,13 +3,14 @@
 ///
 /// Each x-neighbour pair {v[b], v[b + 1]} is one 64-bit gather element, so a row of 16
 /// samples takes eight 8-wide gathers instead of eight 16-wide ones (gathers cost by the
-/// element on this class of CPU, dense_sampler_avx512.h). The arithmetic is sample()'s,
+/// element on this class of CPU; PairGather, dense_sampler_avx512.h). The arithmetic is sample()'s,
 /// operation for operation and in its order, so the bits are the same
 /// (LanePathMatchesSegmentPathBitForBit, tests/unit/measures_test.cpp).
 #pragma once
 
 #if defined(__AVX512F__)
 
+#include "core/dense_sampler_avx512.h"
 #include "core/voxel_field.h"
 
 #include <immintrin.h>
@@ -45,14 +46,11 @@ inline void fieldValues16(const VoxelField& field, const float* x, const float* 
     // On the far x face i1 = i0: those lanes take the pair's high element for both corners.
     const __mmask16 face = _mm512_cmpeq_epi32_mask(i0[0], last[0]);
     const __m512i pairX = _mm512_mask_sub_epi32(i0[0], face, i0[0], one);
-    const __m512i even = _mm512_set_epi32(30, 28, 26, 24, 22, 20, 18, 16, 14, 12, 10, 8, 6, 4, 2, 0);
-    const __m512i odd = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
+    const PairGather pairs;
     auto corners = [&](__m512i j, __m512i k, __m512& v0, __m512& v1) {
-        const __m512i at = offset(pairX, j, k);
-        const __m512 p0 = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_castsi512_si256(at), field.values.data(), 4));
-        const __m512 p1 = _mm512_castpd_ps(_mm512_i32gather_pd(_mm512_extracti64x4_epi64(at, 1), field.values.data(), 4));
-        v1 = _mm512_permutex2var_ps(p0, odd, p1);
-        v0 = _mm512_mask_mov_ps(_mm512_permutex2var_ps(p0, even, p1), face, v1);
+        __m512 lo;
+        pairs(field.values.data(), offset(pairX, j, k), lo, v1);
+        v0 = _mm512_mask_mov_ps(lo, face, v1);
     };
     __m512 v000, v100, v010, v110, v001, v101, v011, v111;
     corners(i0[1], i0[2], v000, v100);
