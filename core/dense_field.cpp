@@ -161,17 +161,42 @@ void DenseField::computeGradients()
 
     // --- pack {s, ∇s/G} per voxel (G = 0: every vector is already 0) -------------------
     const double inv = gMax > 0 ? 1.0 / gMax : 0.0;
-    // One voxel of padding: the sampler's 8-wide loads read voxel x + 1 even where the
-    // x axis has a single voxel (and then ignore it).
-    VoxelArray packed(4 * (mRaw->voxelCount() + 1));
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, mRaw->voxelCount(), 1 << 14), [&](const tbb::blocked_range<size_t>& r) {
-        for (size_t i = r.begin(); i != r.end(); ++i) {
-            packed[4 * i] = mValues[i];
-            for (int c = 0; c < 3; ++c) packed[4 * i + 1 + size_t(c)] = float(double(grad[3 * i + size_t(c)]) * inv);
+    const auto& d = mGeom.dims;
+    const std::array<int64_t, 3> pitch = packedStridesFor(d);
+    // One record past the last voxel: the sampler's 8-wide loads read voxel x + 1 even
+    // where the x axis has a single voxel (and then ignore it).
+    VoxelArray packed(size_t(4 * (pitch[2] * (d[2] - 1) + pitch[1] * (d[1] - 1) + d[0] + 1)), 0.0f);
+    tbb::parallel_for(tbb::blocked_range<int64_t>(0, d[1] * d[2], 64), [&](const tbb::blocked_range<int64_t>& rows) {
+        for (int64_t row = rows.begin(); row != rows.end(); ++row) {
+            const int64_t j = row % d[1], k = row / d[1];
+            for (int64_t i = 0; i < d[0]; ++i) {
+                const size_t v = size_t(i + d[0] * row);
+                float* rec = &packed[size_t(4 * (i + j * pitch[1] + k * pitch[2]))];
+                rec[0] = mValues[v];
+                for (int c = 0; c < 3; ++c) rec[1 + c] = float(double(grad[3 * v + size_t(c)]) * inv);
+            }
         }
     });
     mGradientMax = gMax;
+    mPackedStrides = pitch;
     mValueGradients = std::move(packed);
+}
+
+std::array<int64_t, 3> packedStridesFor(const std::array<int64_t, 3>& dims)
+{
+    constexpr int64_t kLine = 4;  // records per 64-byte cache line
+    int64_t row = dims[0];
+    if (row >= 64) {
+        row = (row + kLine - 1) / kLine * kLine;
+        if ((row / kLine) % 2 == 0) row += kLine;
+    }
+    int64_t slab = row * dims[1];
+    if (slab * 16 >= (int64_t(64) << 10)) {
+        int64_t lines = (slab + kLine - 1) / kLine;
+        lines += ((8 - lines % 64) % 64 + 64) % 64;
+        slab = lines * kLine;
+    }
+    return {1, row, slab};
 }
 
 }  // namespace ibatm

@@ -35,12 +35,15 @@ public:
     {
         const auto& d = field.geometry().dims;
         const int64_t stride[3] = {1, d[0], d[0] * d[1]};
+        const auto& packed = field.packedStrides();
         for (int a = 0; a < 3; ++a) {
             mMax[a] = float(d[a] - 1);
             mCellMax[a] = d[a] > 1 ? int(d[a] - 2) : 0;
             mStride[a] = d[a] > 1 ? stride[a] : 0;
+            mPackedStride[a] = d[a] > 1 ? packed[a] : 0;
         }
-        mSmallIndex = d[0] * d[1] * d[2] < int64_t(std::numeric_limits<int32_t>::max()) / 4;
+        const int64_t records = field.hasGradients() ? int64_t(field.valueGradients().size() / 4) : 0;
+        mSmallIndex = std::max(d[0] * d[1] * d[2], records) < int64_t(std::numeric_limits<int32_t>::max()) / 4;
     }
 
     /// out[i] = s(base + i·step), i < n.
@@ -85,7 +88,7 @@ public:
     {
 #if defined(__AVX512F__)
         if (mStride[0] == 1) {
-            avx512::valuesAcross16(laneGrid(), lanes16(l), n, out);
+            avx512::valuesAcross16(valueGrid(), lanes16(l), n, out);
             return;
         }
 #elif defined(__AVX2__)
@@ -102,14 +105,14 @@ public:
     /// that it is tested where AVX-512 is present too. Needs an x stride of 1.
     void valuesAcrossAvx2(const Lanes& l, int n, float* __restrict out) const
     {
-        avx2::valuesAcross16(laneGrid(), avx2Half(l, 0), avx2Half(l, 1), n, out);
+        avx2::valuesAcross16(valueGrid(), avx2Half(l, 0), avx2Half(l, 1), n, out);
     }
     /// The AVX2 gradient lane loop (valuesAndGradientsAcross without AVX-512), likewise
     /// callable on any AVX2 build. Needs an x stride of 1.
     void valuesAndGradientsAcrossAvx2(const Lanes& l, int n, float* __restrict s, float* __restrict gx,
                                       float* __restrict gy, float* __restrict gz) const
     {
-        avx2::valuesAndGradientsAcross16(laneGrid(), mValueGradients, avx2Half(l, 0), avx2Half(l, 1), n, s, gx, gy, gz);
+        avx2::valuesAndGradientsAcross16(packedGrid(), avx2Half(l, 0), avx2Half(l, 1), n, s, gx, gy, gz);
     }
     /// Whether valuesAcrossAvx2 applies (an x axis of more than one voxel).
     bool supportsAvx2Lanes() const { return mStride[0] == 1; }
@@ -125,7 +128,7 @@ public:
             float* __restrict o = out + i * Lanes::kMax;
 #pragma omp simd
             for (int r = 0; r < nr; ++r) {
-                const Cell c = locate(l, r, i);
+                const Cell c = locate(l, r, i, mStride);
                 const int32_t b = c.offset;
                 const float gx = 1.0f - c.fx, gy = 1.0f - c.fy, gz = 1.0f - c.fz;
                 const float a0 = gy * v[b] + c.fy * v[b + sy];
@@ -145,7 +148,7 @@ public:
     {
 #if defined(__AVX512F__)
         if (mStride[0] == 1) {
-            avx512::valuesAndGradientsAcross16(laneGrid(), mValueGradients, lanes16(l), n, s, gx, gy, gz);
+            avx512::valuesAndGradientsAcross16(packedGrid(), lanes16(l), n, s, gx, gy, gz);
             return;
         }
 #elif defined(__AVX2__)
@@ -168,7 +171,7 @@ public:
         for (int i = 0; i < n; ++i) {
 #pragma omp simd
             for (int r = 0; r < nr; ++r) {
-                const Cell c = locate(l, r, i);
+                const Cell c = locate(l, r, i, mPackedStride);
                 cell[r] = c.offset;
                 fx[r] = c.fx, fy[r] = c.fy, fz[r] = c.fz;
             }
@@ -182,10 +185,13 @@ public:
 
 
 private:
-    LaneGrid laneGrid() const
+    /// The values, or the packed records, as the lane loops read them.
+    LaneGrid valueGrid() const { return laneGrid(mValues, mStride); }
+    LaneGrid packedGrid() const { return laneGrid(mValueGradients, mPackedStride); }
+    LaneGrid laneGrid(const float* voxels, const int64_t* stride) const
     {
-        return {mValues, {mMax[0], mMax[1], mMax[2]}, {mCellMax[0], mCellMax[1], mCellMax[2]}, int32_t(mStride[1]),
-                int32_t(mStride[2])};
+        return {voxels, {mMax[0], mMax[1], mMax[2]}, {mCellMax[0], mCellMax[1], mCellMax[2]}, int32_t(stride[1]),
+                int32_t(stride[2])};
     }
 #if defined(__AVX2__)
     /// Lanes 8h … 8h + 7 in registers.
@@ -205,8 +211,9 @@ private:
         float fx, fy, fz;
     };
 
-    /// Lane r's sample i, clamped to the box (the one place the lane paths locate samples).
-    [[gnu::always_inline]] Cell locate(const Lanes& l, int r, int i) const
+    /// Lane r's sample i, clamped to the box (the one place the lane paths locate
+    /// samples); `stride`: the values' or the packed records'.
+    [[gnu::always_inline]] Cell locate(const Lanes& l, int r, int i, const int64_t* stride) const
     {
         const float u = float(l.k[r] + i);
         const float x = std::min(std::max(l.bx[r] + u * l.dx[r], 0.0f), mMax[0]);
@@ -215,7 +222,7 @@ private:
         const int ix = std::min(int(x), mCellMax[0]), iy = std::min(int(y), mCellMax[1]),
                   iz = std::min(int(z), mCellMax[2]);
         // Along a single-voxel x axis ix is 0; the x stride is folded in as 1 or 0.
-        return {ix + iy * int32_t(mStride[1]) + iz * int32_t(mStride[2]), x - float(ix), y - float(iy),
+        return {ix + iy * int32_t(stride[1]) + iz * int32_t(stride[2]), x - float(ix), y - float(iy),
                 z - float(iz)};
     }
 
@@ -233,7 +240,7 @@ private:
             std::memcpy(&v, p, sizeof v);
             return v;
         };
-        const int64_t sx = mStride[0], sy = 4 * mStride[1], sz = 4 * mStride[2];
+        const int64_t sx = mPackedStride[0], sy = 4 * mPackedStride[1], sz = 4 * mPackedStride[2];
         for (int j = 0; j < n; ++j) {
             const float* p = mValueGradients + 4 * cell[j];
             const float wy = fy[j], wz = fz[j];
@@ -251,7 +258,7 @@ private:
         }
     }
 
-    /// Cell offsets (linear voxel index of the lower corner) and fractions of a run.
+    /// Cell offsets (the lower corner's packed record) and fractions of a run.
     void locateRun(const float base[3], const float step[3], int n, int64_t* __restrict cell,
                    float* __restrict fx, float* __restrict fy, float* __restrict fz) const
     {
@@ -259,7 +266,7 @@ private:
         const float dx = step[0], dy = step[1], dz = step[2];
         const float mx = mMax[0], my = mMax[1], mz = mMax[2];
         const int cx = mCellMax[0], cy = mCellMax[1], cz = mCellMax[2];
-        const int64_t sy = mStride[1], sz = mStride[2];
+        const int64_t sy = mPackedStride[1], sz = mPackedStride[2];
 #pragma omp simd
         for (int i = 0; i < n; ++i) {
             const float fi = float(i);
@@ -311,6 +318,7 @@ private:
     float mMax[3];
     int mCellMax[3];
     int64_t mStride[3];
+    int64_t mPackedStride[3];  // of the packed records (DenseField::packedStrides)
     bool mSmallIndex = true;
 };
 

@@ -72,7 +72,7 @@ struct Cells8 {
 /// four per pair), split into x-low and x-high corners, interpolated in y, z, then x.
 [[gnu::always_inline]] inline __m256 valueRow8(const LaneGrid& g, const Cells8& c)
 {
-    const double* pairsAt = reinterpret_cast<const double*>(g.values);
+    const double* pairsAt = reinterpret_cast<const double*>(g.voxels);
     auto pairs = [&](__m256i at, __m256& lo, __m256& hi) {
         // {v[b0], v[b0 + 1], v[b1], v[b1 + 1] | v[b2], …} for lanes 0–3, then 4–7.
         const __m256 p0 = _mm256_castpd_ps(_mm256_i32gather_pd(pairsAt, _mm256_castsi256_si128(at), 4));
@@ -122,17 +122,18 @@ inline constexpr int kPrefetchAhead = 8;
 inline void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* out)
 {
     for (int i = 0; i < n; ++i) {
-        prefetchCorners(g, lo, i, 0, g.values, 1);
-        prefetchCorners(g, hi, i, 4, g.values, 1);
+        prefetchCorners(g, lo, i, 0, g.voxels, 1);
+        prefetchCorners(g, hi, i, 4, g.voxels, 1);
         _mm256_storeu_ps(out + i * 16, valueRow8(g, locate8(g, lo, i)));
         _mm256_storeu_ps(out + i * 16 + 8, valueRow8(g, locate8(g, hi, i)));
     }
 }
 
-/// {s, ∇s/G} of the eight lanes of a located row from the packed layout, lane j's at
-/// r[4j..4j + 4): per lane, the four 32-byte corner pairs, interpolated in y, z, then
-/// x as DenseSampler::interpolatePacked does (the same operations, so the same bits).
-[[gnu::always_inline]] inline void packedRow8(const LaneGrid& g, const float* packed, const Cells8& c, float* r)
+/// {s, ∇s/G} of the eight lanes of a located row from the packed layout (g.voxels),
+/// lane j's at r[4j..4j + 4): per lane, the four 32-byte corner pairs, interpolated in
+/// y, z, then x as DenseSampler::interpolatePacked does (the same operations, so the
+/// same bits).
+[[gnu::always_inline]] inline void packedRow8(const LaneGrid& g, const Cells8& c, float* r)
 {
     alignas(32) int32_t b[8];
     alignas(32) float fx[8], fy[8], fz[8];
@@ -140,7 +141,7 @@ inline void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi
     _mm256_store_ps(fx, c.fx), _mm256_store_ps(fy, c.fy), _mm256_store_ps(fz, c.fz);
     const int64_t sy = 4 * int64_t(g.strideY), sz = 4 * int64_t(g.strideZ);
     for (int j = 0; j < 8; ++j) {
-        const float* p = packed + 4 * int64_t(b[j]);
+        const float* p = g.voxels + 4 * int64_t(b[j]);
         const __m256 wy = _mm256_set1_ps(fy[j]), vy = _mm256_set1_ps(1.0f - fy[j]);
         const __m256 wz = _mm256_set1_ps(fz[j]), vz = _mm256_set1_ps(1.0f - fz[j]);
         const __m256 y0 = lerp(vy, _mm256_loadu_ps(p), wy, _mm256_loadu_ps(p + sy));
@@ -152,17 +153,17 @@ inline void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi
     }
 }
 
-/// s and ∇s/G at every lane's samples i < n from the packed {s, ∇s/G} layout, each into
-/// its [i·16 + r] block, for the 16 lanes lo (0–7) and hi (8–15).
-inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, const Lanes8& lo, const Lanes8& hi,
-                                       int n, float* s, float* gx, float* gy, float* gz)
+/// s and ∇s/G at every lane's samples i < n from the packed {s, ∇s/G} layout (g.voxels),
+/// each into its [i·16 + r] block, for the 16 lanes lo (0–7) and hi (8–15).
+inline void valuesAndGradientsAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* s,
+                                       float* gx, float* gy, float* gz)
 {
     alignas(32) float r[16 * 4];  // lane j's {s, ∇s/G} at r[4j..4j + 4)
     for (int i = 0; i < n; ++i) {
-        prefetchCorners(g, lo, i, 0, packed, 4);
-        prefetchCorners(g, hi, i, 4, packed, 4);
-        packedRow8(g, packed, locate8(g, lo, i), r);
-        packedRow8(g, packed, locate8(g, hi, i), r + 32);
+        prefetchCorners(g, lo, i, 0, g.voxels, 4);
+        prefetchCorners(g, hi, i, 4, g.voxels, 4);
+        packedRow8(g, locate8(g, lo, i), r);
+        packedRow8(g, locate8(g, hi, i), r + 32);
         // Four lanes' records at a time, transposed into the channels.
         for (int q = 0; q < 4; ++q) {
             __m128 a = _mm_load_ps(r + 16 * q), b = _mm_load_ps(r + 16 * q + 4), c = _mm_load_ps(r + 16 * q + 8),

@@ -120,13 +120,13 @@ inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* ou
     const __m512i sY = _mm512_set1_epi32(g.strideY), sZ = _mm512_set1_epi32(g.strideZ);
     const PairGather pairs;
     for (int i = 0; i < n; ++i) {
-        prefetchAhead(g, l, i, g.values, sizeof(float));
+        prefetchAhead(g, l, i, g.voxels, sizeof(float));
         const Cells16 c = locate16(g, l, i);
         __m512 v00, w00, v10, w10, v01, w01, v11, w11;  // v: x-low, w: x-high; yz suffix
-        pairs(g.values, c.b, v00, w00);
-        pairs(g.values, _mm512_add_epi32(c.b, sY), v10, w10);
-        pairs(g.values, _mm512_add_epi32(c.b, sZ), v01, w01);
-        pairs(g.values, _mm512_add_epi32(c.b, _mm512_add_epi32(sZ, sY)), v11, w11);
+        pairs(g.voxels, c.b, v00, w00);
+        pairs(g.voxels, _mm512_add_epi32(c.b, sY), v10, w10);
+        pairs(g.voxels, _mm512_add_epi32(c.b, sZ), v01, w01);
+        pairs(g.voxels, _mm512_add_epi32(c.b, _mm512_add_epi32(sZ, sY)), v11, w11);
         const __m512 gx = _mm512_sub_ps(one, c.fx), gy = _mm512_sub_ps(one, c.fy), gz = _mm512_sub_ps(one, c.fz);
         const __m512 a0 = lerp(gy, v00, c.fy, v10), a1 = lerp(gy, v01, c.fy, v11);
         const __m512 b0 = lerp(gy, w00, c.fy, w10), b1 = lerp(gy, w01, c.fy, w11);
@@ -135,24 +135,29 @@ inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* ou
     }
 }
 
-/// s and ∇s/G at every lane's samples i < n from the packed {s, ∇s/G} layout, each
+/// s and ∇s/G at every lane's samples i < n from the packed {s, ∇s/G} layout (g.voxels), each
 /// into its [i·16 + r] block. Per lane, the four 32-byte corner pairs are loaded as two
 /// 64-byte rows (z0 | z1) and interpolated in y; then two lanes share each z step and
 /// four each x step, so every step runs on full 512-bit vectors (the order of
 /// interpolatePacked, element for element).
-inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, const Lanes16& l, int n, float* s,
-                                       float* gx, float* gy, float* gz)
+inline void valuesAndGradientsAcross16(const LaneGrid& g, const Lanes16& l, int n, float* s, float* gx, float* gy,
+                                       float* gz)
 {
+    const float* packed = g.voxels;
     const __m512 one = _mm512_set1_ps(1.0f);
     const int64_t sy = 4 * int64_t(g.strideY), sz = 4 * int64_t(g.strideZ);
-    alignas(64) int32_t b[16];
+    alignas(64) int64_t at[16];  // lane j's lower-corner record, as an address
+    const __m512i base = _mm512_set1_epi64(reinterpret_cast<int64_t>(packed));
+    auto address = [&](__m256i cells) {
+        return _mm512_add_epi64(base, _mm512_slli_epi64(_mm512_cvtepi32_epi64(cells), 4));
+    };
     auto row = [](const float* p0, const float* p1) {
         return _mm512_castpd_ps(_mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(_mm256_loadu_ps(p0))),
                                                    _mm256_castps_pd(_mm256_loadu_ps(p1)), 1));
     };
     // Lane j's corner pairs interpolated in y: {z0 row | z1 row}, each {x0 record, x1 record}.
     auto alongY = [&](const Cells16& c, int j) {
-        const float* p = packed + 4 * int64_t(b[j]);
+        const float* p = reinterpret_cast<const float*>(at[j]);
         // Lane j's weight is broadcast from the registers (a permute), not from memory:
         // this path is bound by loads (157 → 151 ms on the peers' view, one core).
         const __m512 fy = _mm512_permutexvar_ps(_mm512_set1_epi32(j), c.fy);
@@ -182,7 +187,12 @@ inline void valuesAndGradientsAcross16(const LaneGrid& g, const float* packed, c
     for (int i = 0; i < n; ++i) {
         prefetchAhead(g, l, i, packed, 4 * sizeof(float));
         const Cells16 c = locate16(g, l, i);
-        _mm512_store_si512(b, c.b);
+        _mm512_store_si512(at, address(_mm512_castsi512_si256(c.b)));
+        _mm512_store_si512(at + 8, address(_mm512_extracti64x4_epi64(c.b, 1)));
+        // Read back from memory: one load per lane instead of three extracts, which GCC
+        // makes of the stores otherwise (472 → 418 instructions a row; MI + MG on the
+        // peers' view 125 → 122 ms, one core).
+        asm volatile("" : "+m"(at));
         const __m512 r0 = alongX(c, 0), r1 = alongX(c, 4), r2 = alongX(c, 8), r3 = alongX(c, 12);
         // {s | gx} and {gy | gz} of lanes 0–7, then of lanes 8–15.
         const __m512 sg0 = _mm512_permutex2var_ps(r0, lo, r1), yz0 = _mm512_permutex2var_ps(r0, hi, r1);

@@ -8,10 +8,10 @@
 namespace ibatm {
 
 struct LaneGrid {
-    const float* values;
-    float max[3];          ///< the largest index coordinate along each axis
-    int32_t cellMax[3];    ///< the largest lower-corner index along each axis
-    int32_t strideY, strideZ;
+    const float* voxels;       ///< the array read: the values, or the packed {s, ∇s/G} records
+    float max[3];              ///< the largest index coordinate along each axis
+    int32_t cellMax[3];        ///< the largest lower-corner index along each axis
+    int32_t strideY, strideZ;  ///< of that array, in voxels (records)
 };
 
 }  // namespace ibatm

@@ -96,8 +96,9 @@ MacroGrid::MacroGrid(const DenseField& field)
                             const size_t v = size_t(i + d[0] * (j + d[1] * k));
                             float g = kInf;
                             if (grads) {
-                                const float x = field.gradientComponent(v, 0), y = field.gradientComponent(v, 1),
-                                            z = field.gradientComponent(v, 2);
+                                const float x = field.gradientComponent(i, j, k, 0),
+                                            y = field.gradientComponent(i, j, k, 1),
+                                            z = field.gradientComponent(i, j, k, 2);
                                 g = std::sqrt(x * x + y * y + z * z);
                             }
                             include(r, values[v], g);

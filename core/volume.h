@@ -71,6 +71,13 @@ inline double normaliseValue(double v, double lo, double hi)
     return s < 0.0 ? 0.0 : (s > 1.0 ? 1.0 : s);
 }
 
+/// Record strides {x, y, z} of the packed {s, ∇s/G} layout for a grid of `dims` voxels.
+/// Rows of 64 voxels or more are padded to an odd number of cache lines, and slabs of
+/// 64 KiB or more to 8 lines past a multiple of 64: unpadded, a 256-wide row is 4 KiB,
+/// so every row a packet of rays reads maps to the same L1 set (and every slab to the
+/// same L2 set), and the sets thrash (results/bench/README.md, "Packed-layout padding").
+std::array<int64_t, 3> packedStridesFor(const std::array<int64_t, 3>& dims);
+
 /// A dense volume: normalised values s as float (the fast path's input) and the
 /// native grid they came from (the float64 reference path's input).
 class DenseField {
@@ -96,12 +103,19 @@ public:
     /// threshold, shading or mode needs g. Uses every core.
     void computeGradients();
     bool hasGradients() const { return !mValueGradients.empty(); }
-    /// 4 floats per voxel: s and the x, y, z components of ∇s / G, plus one zero voxel
-    /// of padding at the end; empty until computeGradients(). Packed so that one sample's value and gradient come from
-    /// eight 16-byte loads (DenseSampler).
+    /// Records of 4 floats: s and the x, y, z components of ∇s / G, voxel (i, j, k) at
+    /// record i + j·packedStrides()[1] + k·packedStrides()[2]; empty until
+    /// computeGradients(). Packed so that one sample's value and gradient come from eight
+    /// 16-byte loads (DenseSampler). The records between rows and slabs, and one after the
+    /// last voxel, are zero.
     const VoxelArray& valueGradients() const { return mValueGradients; }
-    /// Component c (0 = x) of ∇s/G at a voxel (linear index).
-    float gradientComponent(size_t voxel, int c) const { return mValueGradients[4 * voxel + 1 + size_t(c)]; }
+    /// Record strides of valueGradients() along x, y, z (packedStridesFor()).
+    const std::array<int64_t, 3>& packedStrides() const { return mPackedStrides; }
+    /// Component c (0 = x) of ∇s/G at voxel (i, j, k).
+    float gradientComponent(int64_t i, int64_t j, int64_t k, int c) const
+    {
+        return mValueGradients[size_t(4 * (i + j * mPackedStrides[1] + k * mPackedStrides[2]) + 1 + c)];
+    }
     /// G of SPEC §2 (0 when the field is constant).
     double gradientMax() const { return mGradientMax; }
 
@@ -117,6 +131,7 @@ private:
     VolumeStats mStats;
     VoxelArray mValues;
     VoxelArray mValueGradients;
+    std::array<int64_t, 3> mPackedStrides = {1, 0, 0};
     double mGradientMax = 0;
 };
 

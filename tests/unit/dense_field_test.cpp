@@ -81,10 +81,12 @@ void checkGradients(const std::array<int64_t, 3>& dims, const std::array<double,
     for (size_t i = 0; i < v.size(); ++i)
         gMax = std::max(gMax, std::sqrt(ref[3 * i] * ref[3 * i] + ref[3 * i + 1] * ref[3 * i + 1] + ref[3 * i + 2] * ref[3 * i + 2]));
     EXPECT_NEAR(f.gradientMax(), gMax, kGradientTolerance * gMax);
-    ASSERT_EQ(f.valueGradients().size(), ref.size() / 3 * 4 + 4);  // + one padding voxel
-    for (size_t i = 0; i < ref.size(); ++i)
-        EXPECT_NEAR(f.gradientComponent(i / 3, int(i % 3)), gMax > 0 ? ref[i] / gMax : 0.0, kGradientTolerance)
+    for (size_t i = 0; i < ref.size(); ++i) {
+        const int64_t voxel = int64_t(i / 3), x = voxel % dims[0], y = voxel / dims[0] % dims[1],
+                      z = voxel / (dims[0] * dims[1]);
+        EXPECT_NEAR(f.gradientComponent(x, y, z, int(i % 3)), gMax > 0 ? ref[i] / gMax : 0.0, kGradientTolerance)
             << "component " << i;
+    }
 }
 
 TEST(DenseFieldTest, GradientMatchesNumpyOnRandomGrids)
@@ -95,6 +97,26 @@ TEST(DenseFieldTest, GradientMatchesNumpyOnRandomGrids)
     checkGradients({5, 4, 3}, {0.5, 2.0, 3.25}, 4);  // anisotropic
     checkGradients({7, 1, 5}, {1.5, 1, 0.25}, 5);
     checkGradients({9, 8, 7}, {1, 1, 1}, 6);
+    checkGradients({70, 66, 3}, {1, 1, 1}, 7);  // padded rows and slabs
+}
+
+TEST(DenseFieldTest, PackedStridesSpreadRowsAndSlabsOverCacheSets)
+{
+    // Short rows and small slabs stay unpadded.
+    EXPECT_EQ(packedStridesFor({17, 9, 5}), (std::array<int64_t, 3>{1, 17, 153}));
+    for (const std::array<int64_t, 3> d : {std::array<int64_t, 3>{256, 256, 256}, {512, 512, 100}, {70, 66, 3},
+                                           {100, 300, 7}, {64, 64, 64}}) {
+        const auto st = packedStridesFor(d);
+        SCOPED_TRACE(std::to_string(d[0]) + "x" + std::to_string(d[1]));
+        EXPECT_GE(st[1], d[0]);
+        EXPECT_EQ(st[1] % 4, 0);          // rows start on a cache line
+        EXPECT_EQ(st[1] / 4 % 2, 1);      // an odd number of lines per row
+        EXPECT_LE(st[1], d[0] + 8);
+        EXPECT_GE(st[2], st[1] * d[1]);
+        EXPECT_EQ(st[2] % 4, 0);
+        EXPECT_EQ(st[2] / 4 % 64, 8);     // slabs 8 lines past a multiple of 64
+        EXPECT_LT(st[2], st[1] * d[1] + 4 * 64);
+    }
 }
 
 TEST(DenseFieldTest, GradientByHand)
@@ -104,7 +126,7 @@ TEST(DenseFieldTest, GradientByHand)
     DenseField f(floatGrid({3, 1, 1}, {0, 1, 4}, {2, 1, 1}), std::nullopt);
     f.computeGradients();
     EXPECT_NEAR(f.gradientMax(), 0.375, kGradientTolerance);
-    auto g = [&](size_t i) { return f.gradientComponent(i / 3, int(i % 3)); };
+    auto g = [&](size_t i) { return f.gradientComponent(int64_t(i / 3), 0, 0, int(i % 3)); };
     EXPECT_NEAR(g(0), 1.0 / 3.0, kGradientTolerance);
     EXPECT_NEAR(g(3), 2.0 / 3.0, kGradientTolerance);
     EXPECT_NEAR(g(6), 1.0, kGradientTolerance);
@@ -112,8 +134,10 @@ TEST(DenseFieldTest, GradientByHand)
     // The packed layout carries s beside the gradient.
     for (size_t v = 0; v < 3; ++v) EXPECT_EQ(f.valueGradients()[4 * v], f.values()[v]);
     // Idempotent.
+    const float* packed = f.valueGradients().data();
     f.computeGradients();
-    EXPECT_EQ(f.valueGradients().size(), 16u);  // 3 voxels + padding
+    EXPECT_EQ(f.valueGradients().data(), packed);
+    EXPECT_EQ(f.valueGradients().size(), 16u);  // 3 voxels + one record
 }
 
 TEST(DenseFieldTest, ConstantFieldHasZeroValuesAndGradients)
@@ -124,8 +148,7 @@ TEST(DenseFieldTest, ConstantFieldHasZeroValuesAndGradients)
     for (float s : f.values()) EXPECT_EQ(s, 0.0f);  // hi == lo gives s = 0
     f.computeGradients();
     EXPECT_EQ(f.gradientMax(), 0.0);
-    for (size_t v = 0; v < 27; ++v)
-        for (int c = 0; c < 3; ++c) EXPECT_EQ(f.gradientComponent(v, c), 0.0f);
+    for (float c : f.valueGradients()) EXPECT_EQ(c, 0.0f);
 }
 
 TEST(DenseFieldTest, GradientIgnoresThreadCount)

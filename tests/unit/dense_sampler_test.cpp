@@ -38,8 +38,9 @@ Lanes randomLanes(const std::array<int64_t, 3>& d, std::mt19937& rng)
     return l;
 }
 
-/// Trilinear interpolation in double of the field's values at a clamped float position.
-double trilinear(const DenseField& f, double x, double y, double z)
+/// Trilinear interpolation in double, at a clamped float position, of the field's
+/// values (channel 0) or of component c − 1 of ∇s/G (channel c).
+double trilinear(const DenseField& f, double x, double y, double z, int channel = 0)
 {
     const auto& d = f.geometry().dims;
     const double p[3] = {x, y, z};
@@ -51,7 +52,10 @@ double trilinear(const DenseField& f, double x, double y, double z)
         i1[a] = std::min<int64_t>(i0[a] + 1, d[a] - 1);
         t[a] = c - double(i0[a]);
     }
-    auto v = [&](int64_t i, int64_t j, int64_t k) { return double(f.values()[size_t(i + d[0] * (j + d[1] * k))]); };
+    auto v = [&](int64_t i, int64_t j, int64_t k) {
+        return double(channel == 0 ? f.values()[size_t(i + d[0] * (j + d[1] * k))]
+                                   : f.gradientComponent(i, j, k, channel - 1));
+    };
     double r = 0;
     for (int c = 0; c < 8; ++c) {
         const double w = (c & 1 ? t[0] : 1 - t[0]) * (c & 2 ? t[1] : 1 - t[1]) * (c & 4 ? t[2] : 1 - t[2]);
@@ -75,7 +79,7 @@ TEST_P(DenseSamplerLanes, SimdPortableGradientAndFloat64PathsAgree)
     alignas(64) float simd[kN * Lanes::kMax], portable[kN * Lanes::kMax];
     alignas(64) float s[kN * Lanes::kMax], gx[kN * Lanes::kMax], gy[kN * Lanes::kMax], gz[kN * Lanes::kMax];
     alignas(64) float ps[kN * Lanes::kMax], pgx[kN * Lanes::kMax], pgy[kN * Lanes::kMax], pgz[kN * Lanes::kMax];
-    double worst = 0;
+    double worst = 0, worstGradient = 0;
     for (int trial = 0; trial < 200; ++trial) {
         const Lanes l = randomLanes(dims, rng);
         sampler.valuesAcross(l, kN, simd);
@@ -119,16 +123,26 @@ TEST_P(DenseSamplerLanes, SimdPortableGradientAndFloat64PathsAgree)
                 const float u = float(l.k[r] + i);
                 const double ref = trilinear(field, l.bx[r] + u * l.dx[r], l.by[r] + u * l.dy[r], l.bz[r] + u * l.dz[r]);
                 worst = std::max(worst, std::abs(double(portable[b]) - ref));
+                const float* g[3] = {pgx, pgy, pgz};
+                for (int c = 0; c < 3; ++c) {
+                    const double gRef = trilinear(field, l.bx[r] + u * l.dx[r], l.by[r] + u * l.dy[r],
+                                                  l.bz[r] + u * l.dz[r], 1 + c);
+                    worstGradient = std::max(worstGradient, std::abs(double(g[c][b]) - gRef));
+                }
             }
     }
-    // Values are in [0, 1]; float interpolation rounds each of seven lerps once.
+    // Values and components of ∇s/G are in [-1, 1]; float interpolation rounds each of
+    // seven lerps once.
     EXPECT_LT(worst, 1e-6);
+    EXPECT_LT(worstGradient, 1e-6);
 }
 
 INSTANTIATE_TEST_SUITE_P(Shapes, DenseSamplerLanes,
                          testing::Values(std::array<int64_t, 3>{17, 9, 5}, std::array<int64_t, 3>{1, 6, 7},
                                          std::array<int64_t, 3>{5, 1, 1}, std::array<int64_t, 3>{2, 2, 2},
-                                         std::array<int64_t, 3>{64, 3, 40}));
+                                         std::array<int64_t, 3>{64, 3, 40},
+                                         // padded rows and slabs (packedStridesFor)
+                                         std::array<int64_t, 3>{70, 66, 4}));
 
 }  // namespace
 }  // namespace ibatm

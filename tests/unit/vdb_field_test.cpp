@@ -165,7 +165,7 @@ void compareWithDense(unsigned seed)
         sampler.gradientDouble(x, y, z, gd);
         for (int a = 0; a < 3; ++a) {
             const double ref = trilinear(d, x, y, z, [&](int64_t i, int64_t j, int64_t k) {
-                return double(dense.gradientComponent(size_t(i + d[0] * (j + d[1] * k)), a));
+                return double(dense.gradientComponent(i, j, k, a));
             });
             EXPECT_NEAR(gf[a], ref, kSampleTolerance) << "axis " << a;
             EXPECT_NEAR(gd[a], ref, kSampleTolerance) << "axis " << a;
