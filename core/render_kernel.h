@@ -77,6 +77,7 @@ public:
         mLaneMeasures = std::all_of(mMeasures.begin(), mMeasures.end(), [](const Measure* m) { return m->hasLanePath(); });
         mClipToOpaque = mTransparent && mMacro && (mode == Mode::Dvr || (mode == Mode::Ibatm && mMeasures.empty()));
         mClipToNonZero = mTransparent && mMacro && (mode == Mode::Mip || mode == Mode::Minip);
+        mSkipEmptyEnds = mTransparent && mMacro && mode == Mode::Ibatm && !mMeasures.empty();
         // dvr and ibatm skip only transparent cells: a ray in another does not walk.
         mWalkTransparentOnly = mTransparent && (mode == Mode::Dvr || mode == Mode::Ibatm);
     }
@@ -102,6 +103,7 @@ public:
                     st.best = mSettings.compositing.mode == Mode::Mip ? std::max(st.best, 0.0f) : std::min(st.best, 0.0f);
             }
             for (size_t m = 0; m < mMeasures.size(); ++m) state(m, r) = MeasureState{};
+            if (mSkipEmptyEnds) skipLeadingEmpty(r);
         }
         int64_t evaluated = 0;
         for (;;) {
@@ -111,6 +113,7 @@ public:
             int counts[kPacket];
             for (int r = 0; r < n; ++r) {
                 RayState& st = mRayState[r];
+                if (!st.done && mSkipEmptyEnds && st.next >= st.emptyFrom && st.next < st.end) skipTrailingEmpty(r);
                 if (!st.done && mMacro && (!mWalkTransparentOnly || mTransparent->at(rays[r].floatPosition(st.next))))
                     skipEmpty(r);
                 if (st.done || st.next >= st.end) continue;
@@ -173,6 +176,7 @@ private:
         double sum[3] = {0, 0, 0};           // average
         double attenuationSum = 0;           // attenuated_mip: Δ_vox·Σ_{j<i} s_j
         float sUpper = -1, gUpper = -1;      // bounds on the rest of the ray (saturated())
+        int64_t emptyFrom = INT64_MAX;       // samples from here on lie in empty cells
         double perStep[3] = {0, 0, 0};       // 1 / stepIndex (0 along an axis it does not move)
         int64_t failedTo[MacroGrid::kLevels] = {-1, -1, -1};  // per level: the last sample of
                                                                   // the cell that could not be crossed
@@ -204,6 +208,32 @@ private:
             while (d.last < st.next) stepDda(r);
             if (!tryCross(r, mMacro->range(0, d.cell[0], d.cell[1], d.cell[2]), d.last)) return;
         }
+    }
+
+    // ibatm with measures: outside the box of the cells that are not empty every sample
+    // has s = 0, g = 0 and opacity 0, so a ray's samples before the box, and after it,
+    // are crossed at once where every measure can cross them, instead of cell by cell
+    // (on the chest CT the walk takes a fifth of the render).
+    void skipLeadingEmpty(int r)
+    {
+        RayState& st = mRayState[r];
+        int64_t first = 0;
+        mTransparent->clip(*mRays[r], TransparentCells::Keep::NotEmpty, first, st.emptyFrom);
+        if (first > 0 && cross(r, emptySpan(0, first, true))) st.next = first;
+    }
+    void skipTrailingEmpty(int r)
+    {
+        RayState& st = mRayState[r];
+        if (cross(r, emptySpan(st.next, st.end - st.next, st.alpha == 0.0f))) st.next = st.end;
+    }
+    static SkipSpan emptySpan(int64_t first, int64_t count, bool alphaZero)
+    {
+        SkipSpan span;
+        span.first = first;
+        span.count = count;
+        span.sMin = span.sMax = span.gMax = 0.0f;
+        span.alphaZero = alphaZero;
+        return span;
     }
 
     /// Crosses samples next … last of ray r in closed form when its mode and measures can.
@@ -885,7 +915,8 @@ private:
     std::vector<float> mWeights;
     std::vector<MeasureState> mStates;  // [measure · kPacket + ray]
     bool mComposites = true, mShade = false, mGrey = true, mTerminate = false, mTerminateSaturated = false,
-         mClipToOpaque = false, mClipToNonZero = false, mWalkTransparentOnly = false, mLaneMeasures = false;
+         mClipToOpaque = false, mClipToNonZero = false, mSkipEmptyEnds = false, mWalkTransparentOnly = false,
+         mLaneMeasures = false;
     const MacroGrid* mMacro = nullptr;
     const TransparentCells* mTransparent = nullptr;
     std::vector<MeasureState> mTrial;    // measure states while a skip is tried

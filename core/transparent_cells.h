@@ -52,21 +52,25 @@ public:
                 for (int64_t x = 0; x < mFine[0]; ++x) {
                     const MacroGrid::Range& raw = grid.range(0, x, y, z);
                     const int64_t c[3] = {x, y, z};
+                    const bool zero = raw.sMin == 0.0f && raw.sMax == 0.0f;
                     if (!transparent(raw)) mOpaque.include(c);
-                    if (!(raw.sMin == 0.0f && raw.sMax == 0.0f)) mNonZero.include(c);
+                    if (!zero) mNonZero.include(c);
+                    if (!transparent(raw) || !zero || raw.gMax != 0.0f) mNotEmpty.include(c);
                 }
     }
 
-    /// Which cells a ray is clipped to: those not transparent (dvr), or those whose
-    /// samples are not all exactly 0 (mip and minip, which then fold in one 0).
-    enum class Keep { Opaque, NonZero };
+    /// Which cells a ray is clipped to: those not transparent (dvr); those whose
+    /// samples are not all exactly 0 (mip and minip, which then fold in one 0); or those
+    /// not empty, i.e. not transparent with s = 0 and ∇s = 0 at every sample (the
+    /// leading samples ibatm's measures may cross at once).
+    enum class Keep { Opaque, NonZero, NotEmpty };
 
     /// The samples [first, end) of a ray that may lie in a cell that is not transparent:
     /// outside the box of those cells every sample is transparent. A sample of margin at
     /// both ends covers rounding; first = end when the ray misses the box.
     void clip(const RaySamples& ray, Keep keep, int64_t& first, int64_t& end) const
     {
-        const Box& box = keep == Keep::Opaque ? mOpaque : mNonZero;
+        const Box& box = keep == Keep::Opaque ? mOpaque : keep == Keep::NonZero ? mNonZero : mNotEmpty;
         first = 0, end = ray.count;
         double uIn = -std::numeric_limits<double>::infinity(), uOut = std::numeric_limits<double>::infinity();
         for (int a = 0; a < 3; ++a) {
@@ -122,7 +126,7 @@ private:
             for (int a = 0; a < 3; ++a) lo[a] = std::min(lo[a], c[a]), hi[a] = std::max(hi[a], c[a]);
         }
     };
-    Box mOpaque, mNonZero;  // cell boxes
+    Box mOpaque, mNonZero, mNotEmpty;  // cell boxes
 };
 
 }  // namespace ibatm

@@ -134,17 +134,15 @@ TEST(Skipping, LeadingAndTrailingEmptySpaceIsSkipped)
     }
 }
 
-TEST(Skipping, RaysAreClippedToTheCellsThatMatter)
+/// objectInEmptySpace(9, …) in a box with three times its size of zeros around it.
+Volume paddedObject()
 {
-    // The object in a box with three times its size of zeros around it: dvr clips rays
-    // to the cells that are not transparent, mip and minip to those not all 0 (folding
-    // in one 0); every mode still matches, and the padding is not sampled.
     const std::array<int64_t, 3> inner{20, 18, 22};
     Volume object = objectInEmptySpace(9, inner);
     const std::array<int64_t, 3> dims{64, 60, 68};
     const int64_t o[3] = {22, 21, 23};
     const auto& v = object.dense->values();
-    Volume padded = test::makeVolume(
+    return test::makeVolume(
         dims,
         [&](int64_t i, int64_t j, int64_t k) {
             const int64_t a = i - o[0], b = j - o[1], c = k - o[2];
@@ -152,6 +150,13 @@ TEST(Skipping, RaysAreClippedToTheCellsThatMatter)
             return v[size_t(a + inner[0] * (b + inner[1] * c))];
         },
         {1, 1, 1}, std::array<double, 2>{0.0, 1.0});
+}
+
+TEST(Skipping, RaysAreClippedToTheCellsThatMatter)
+{
+    // dvr clips rays to the cells that are not transparent, mip and minip to those not
+    // all 0 (folding in one 0); every mode still matches, and the padding is not sampled.
+    Volume padded = paddedObject();
     std::mt19937 rng(31);
     for (size_t m = 0; m < modeNames().size(); ++m) {
         for (int view = 0; view < 3; ++view) {
@@ -162,6 +167,36 @@ TEST(Skipping, RaysAreClippedToTheCellsThatMatter)
             const Mode mode = Mode(m);
             if (mode == Mode::Dvr || mode == Mode::Mip || mode == Mode::Minip) {
                 EXPECT_LT(double(c.evaluatedOn), 0.5 * double(c.evaluatedOff)) << modeNames()[m] << " view " << view;
+            }
+        }
+    }
+}
+
+TEST(Skipping, MeasuresCrossTheEmptyEndsOfRaysAtOnce)
+{
+    // ibatm crosses the samples before and after the box of the cells that are not empty
+    // in one step where every measure can (Measure::skip); each measure alone and all of
+    // them still match, including those that refuse (intensity_difference after the
+    // object, depth), and with the max measures the padding is not sampled.
+    Volume padded = paddedObject();
+    ParamDict none(YAML::Node(YAML::NodeType::Map), nullptr);
+    const MeasureRegistry& reg = builtinMeasureRegistry();
+    std::mt19937 rng(41);
+    std::vector<std::string> names = reg.names();
+    names.push_back("mixed");
+    for (const auto& name : names) {
+        for (int view = 0; view < 2; ++view) {
+            RenderSettings s = randomOrbit(rng, Mode::Ibatm);
+            s.camera.zoom = 1.0;
+            for (const auto& m : reg.names()) {
+                if (name != "mixed" && m != name) continue;
+                const double w = m == "depth" ? 80.0 : std::uniform_real_distribution<double>(0.2, 2.0)(rng);
+                s.compositing.measures.push_back({reg.create(m, none), w});
+            }
+            const Comparison c = compareSkipping(padded, s);
+            EXPECT_LE(c.error, kSkipTolerance) << name << " view " << view;
+            if (name == "max_intensity" || name == "max_gradient") {
+                EXPECT_LT(double(c.evaluatedOn), 0.5 * double(c.evaluatedOff)) << name << " view " << view;
             }
         }
     }
