@@ -52,10 +52,10 @@ public:
                 for (int64_t x = 0; x < mFine[0]; ++x) {
                     const MacroGrid::Range& raw = grid.range(0, x, y, z);
                     const int64_t c[3] = {x, y, z};
-                    const bool zero = raw.sMin == 0.0f && raw.sMax == 0.0f;
-                    if (!transparent(raw)) mOpaque.include(c);
+                    const bool opaque = !transparent(raw), zero = raw.sMin == 0.0f && raw.sMax == 0.0f;
+                    if (opaque) mOpaque.include(c);
                     if (!zero) mNonZero.include(c);
-                    if (!transparent(raw) || !zero || raw.gMax != 0.0f) mNotEmpty.include(c);
+                    if (opaque || !zero || raw.gMax != 0.0f) mNotEmpty.include(c);
                 }
     }
 

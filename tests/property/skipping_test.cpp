@@ -76,6 +76,26 @@ Comparison compareSkipping(Volume& vol, RenderSettings s)
     return {maxDifference(on.image, off.image), on.stats.samplesEvaluated, off.stats.samplesEvaluated};
 }
 
+/// Every built-in measure's name, then "mixed" (all of them at once).
+std::vector<std::string> measureSets()
+{
+    std::vector<std::string> names = builtinMeasureRegistry().names();
+    names.push_back("mixed");
+    return names;
+}
+
+/// Adds the measure `set` names (or all, for "mixed") with random weights (depth 80).
+void addMeasures(RenderSettings& s, const std::string& set, std::mt19937& rng)
+{
+    ParamDict none(YAML::Node(YAML::NodeType::Map), nullptr);
+    const MeasureRegistry& reg = builtinMeasureRegistry();
+    for (const auto& m : reg.names()) {
+        if (set != "mixed" && m != set) continue;
+        const double w = m == "depth" ? 80.0 : std::uniform_real_distribution<double>(0.2, 2.0)(rng);
+        s.compositing.measures.push_back({reg.create(m, none), w});
+    }
+}
+
 TEST(Skipping, EveryModeMatchesRenderingEverySample)
 {
     std::mt19937 rng(17);
@@ -92,20 +112,12 @@ TEST(Skipping, EveryModeMatchesRenderingEverySample)
 
 TEST(Skipping, EveryMeasureAloneAndMixedMatches)
 {
-    ParamDict none(YAML::Node(YAML::NodeType::Map), nullptr);
-    const MeasureRegistry& reg = builtinMeasureRegistry();
     std::mt19937 rng(23);
     for (uint32_t seed = 1; seed <= 4; ++seed) {
         Volume vol = objectInEmptySpace(seed + 10, {34, 29, 31});
-        std::vector<std::string> names = reg.names();
-        names.push_back("mixed");
-        for (const auto& name : names) {
+        for (const auto& name : measureSets()) {
             RenderSettings s = randomOrbit(rng, Mode::Ibatm);
-            for (const auto& m : reg.names()) {
-                if (name != "mixed" && m != name) continue;
-                const double w = m == "depth" ? 80.0 : std::uniform_real_distribution<double>(0.2, 2.0)(rng);
-                s.compositing.measures.push_back({reg.create(m, none), w});
-            }
+            addMeasures(s, name, rng);
             const Comparison c = compareSkipping(vol, s);
             EXPECT_LE(c.error, kSkipTolerance) << name << " seed " << seed;
         }
@@ -179,20 +191,12 @@ TEST(Skipping, MeasuresCrossTheEmptyEndsOfRaysAtOnce)
     // them still match, including those that refuse (intensity_difference after the
     // object, depth), and with the max measures the padding is not sampled.
     Volume padded = paddedObject();
-    ParamDict none(YAML::Node(YAML::NodeType::Map), nullptr);
-    const MeasureRegistry& reg = builtinMeasureRegistry();
     std::mt19937 rng(41);
-    std::vector<std::string> names = reg.names();
-    names.push_back("mixed");
-    for (const auto& name : names) {
+    for (const auto& name : measureSets()) {
         for (int view = 0; view < 2; ++view) {
             RenderSettings s = randomOrbit(rng, Mode::Ibatm);
             s.camera.zoom = 1.0;
-            for (const auto& m : reg.names()) {
-                if (name != "mixed" && m != name) continue;
-                const double w = m == "depth" ? 80.0 : std::uniform_real_distribution<double>(0.2, 2.0)(rng);
-                s.compositing.measures.push_back({reg.create(m, none), w});
-            }
+            addMeasures(s, name, rng);
             const Comparison c = compareSkipping(padded, s);
             EXPECT_LE(c.error, kSkipTolerance) << name << " view " << view;
             if (name == "max_intensity" || name == "max_gradient") {
