@@ -118,8 +118,10 @@ inline constexpr int kPrefetchAhead = 8;
     }
 }
 
+// Out of line, like the AVX-512 lane functions (see there): how GCC inlines the
+// kernel's packet loop should not decide the gather loops' register allocation.
 /// out[i·16 + r] = s at lane r's sample i, i < n, for the 16 lanes lo (0–7) and hi (8–15).
-inline void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* out)
+[[gnu::noinline]] inline void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* out)
 {
     for (int i = 0; i < n; ++i) {
         prefetchCorners(g, lo, i, 0, g.voxels, 1);
@@ -155,7 +157,7 @@ inline void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi
 
 /// s and ∇s/G at every lane's samples i < n from the packed {s, ∇s/G} layout (g.voxels),
 /// each into its [i·16 + r] block, for the 16 lanes lo (0–7) and hi (8–15).
-inline void valuesAndGradientsAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* s,
+[[gnu::noinline]] inline void valuesAndGradientsAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* s,
                                        float* gx, float* gy, float* gz)
 {
     alignas(32) float r[16 * 4];  // lane j's {s, ∇s/G} at r[4j..4j + 4)

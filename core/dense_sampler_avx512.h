@@ -113,8 +113,11 @@ struct PairGather {
     const __m512i odd = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
 };
 
+// The lane functions stay out of line: inlined into the kernel's packet loop (which
+// GCC did once that loop got smaller), the chest CT with two measures rendered 10 %
+// slower with every sample taken (55 → 60 ms, interleaved runs).
 /// out[i·16 + r] = s at lane r's sample i, i < n.
-inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* out)
+[[gnu::noinline]] inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* out)
 {
     const __m512 one = _mm512_set1_ps(1.0f);
     const __m512i sY = _mm512_set1_epi32(g.strideY), sZ = _mm512_set1_epi32(g.strideZ);
@@ -140,7 +143,7 @@ inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* ou
 /// 64-byte rows (z0 | z1) and interpolated in y; then two lanes share each z step and
 /// four each x step, so every step runs on full 512-bit vectors (the order of
 /// interpolatePacked, element for element).
-inline void valuesAndGradientsAcross16(const LaneGrid& g, const Lanes16& l, int n, float* s, float* gx, float* gy,
+[[gnu::noinline]] inline void valuesAndGradientsAcross16(const LaneGrid& g, const Lanes16& l, int n, float* s, float* gx, float* gy,
                                        float* gz)
 {
     const float* packed = g.voxels;

@@ -19,7 +19,7 @@
 #include "core/macro_grid.h"
 #include "core/render_settings.h"
 #include "core/select_bits.h"
-#include "core/transparent_cells.h"
+#include "core/skip_cells.h"
 
 #include <algorithm>
 #include <array>
@@ -39,12 +39,13 @@ class RayKernel {
 public:
     static constexpr int kPacket = DenseSampler::Lanes::kMax;
 
-    /// @param macro  min–max cells for empty-space skipping; null renders every sample.
-    /// @param transparent  optional, for dvr and ibatm: which cells could be skipped at all.
+    /// @param macro  min–max cells, for early termination's bounds.
+    /// @param cells  the same cells as this render's skipping sees them; null (or
+    ///               settings.skipping off) renders every sample.
     RayKernel(const RenderSettings& settings, const Sampler& sampler, const VolumeGeometry& geom,
-              const MacroGrid* macro, const TransparentCells* transparent = nullptr)
+              const MacroGrid* macro, const SkipCells* cells)
         : mSettings(settings), mSampler(sampler), mInputs(requiredInputs(settings))
-        , mMacro(settings.skipping ? macro : nullptr), mTransparent(transparent)
+        , mMacro(settings.skipping && cells ? macro : nullptr), mCells(mMacro ? cells : nullptr)
     {
         mMinSpacing = geom.minSpacing();
         mDiagonal = geom.diagonal();
@@ -75,11 +76,13 @@ public:
         // on the ray (s and g bounded by the volume's maxima) can raise a δ above 0.
         mTerminateSaturated = settings.skipping && mode == Mode::Ibatm && !mMeasures.empty() && mMacro;
         mLaneMeasures = std::all_of(mMeasures.begin(), mMeasures.end(), [](const Measure* m) { return m->hasLanePath(); });
-        mClipToOpaque = mTransparent && mMacro && (mode == Mode::Dvr || (mode == Mode::Ibatm && mMeasures.empty()));
-        mClipToNonZero = mTransparent && mMacro && (mode == Mode::Mip || mode == Mode::Minip);
-        mSkipEmptyEnds = mTransparent && mMacro && mode == Mode::Ibatm && !mMeasures.empty();
+        mClipToOpaque = mCells && (mode == Mode::Dvr || (mode == Mode::Ibatm && mMeasures.empty()));
+        mClipToNonZero = mCells && (mode == Mode::Mip || mode == Mode::Minip);
+        mSkipEmptyEnds = mCells && mode == Mode::Ibatm && !mMeasures.empty();
+        // mida and attenuated_mip cross nothing (every sample counts): they do not walk.
+        mWalk = mCells && mode != Mode::Mida && mode != Mode::AttenuatedMip;
         // dvr and ibatm skip only transparent cells: a ray in another does not walk.
-        mWalkTransparentOnly = mTransparent && (mode == Mode::Dvr || mode == Mode::Ibatm);
+        mWalkTransparentOnly = mode == Mode::Dvr || mode == Mode::Ibatm;
     }
 
     /// Renders rays[0..n) (n ≤ kPacket) into out[r][0..4) (RGBA); returns the samples
@@ -89,16 +92,15 @@ public:
         for (int r = 0; r < n; ++r) {
             mRays[r] = &rays[r];
             mRayState[r] = RayState{};
-            for (int a = 0; a < 3; ++a)
-                mRayState[r].perStep[a] = rays[r].stepIndex[a] != 0.0 ? 1.0 / rays[r].stepIndex[a] : 0.0;
+            mRayState[r].walk = Walk(rays[r]);
             if (mSettings.compositing.mode == Mode::Minip) mRayState[r].best = 2.0f;  // above any s
             RayState& st = mRayState[r];
             st.end = rays[r].count;
             // dvr changes nothing over transparent samples, mip and minip only fold in a
             // 0 over samples that are all 0: start and end in the box of the cells that matter.
-            if (mClipToOpaque) mTransparent->clip(rays[r], TransparentCells::Keep::Opaque, st.next, st.end);
+            if (mClipToOpaque) mCells->clip(rays[r], SkipCells::Keep::Opaque, st.next, st.end);
             if (mClipToNonZero) {
-                mTransparent->clip(rays[r], TransparentCells::Keep::NonZero, st.next, st.end);
+                mCells->clip(rays[r], SkipCells::Keep::NonZero, st.next, st.end);
                 if (st.next > 0 || st.end < rays[r].count)
                     st.best = mSettings.compositing.mode == Mode::Mip ? std::max(st.best, 0.0f) : std::min(st.best, 0.0f);
             }
@@ -114,8 +116,11 @@ public:
             for (int r = 0; r < n; ++r) {
                 RayState& st = mRayState[r];
                 if (!st.done && mSkipEmptyEnds && st.next >= st.emptyFrom && st.next < st.end) skipTrailingEmpty(r);
-                if (!st.done && mMacro && (!mWalkTransparentOnly || mTransparent->at(rays[r].floatPosition(st.next))))
-                    skipEmpty(r);
+                if (!st.done && mWalk && st.next < st.end) {
+                    float p[3];
+                    st.walk.position(st.next, p);
+                    if (!mWalkTransparentOnly || mCells->at(p)) skipEmpty(r);
+                }
                 if (st.done || st.next >= st.end) continue;
                 firsts[nl] = st.next;
                 counts[nl] = int(std::min<int64_t>(Segment::kCapacity, st.end - st.next));
@@ -153,14 +158,26 @@ public:
     }
 
 private:
-    /// A ray's walk through the fine macro cells (Amanatides & Woo), in sample units:
-    /// the ray leaves the cell along axis a at (continuous) sample index exit[a]. A last
-    /// sample a rounding past a face is harmless: cell ranges include a one-voxel apron.
-    struct Dda {
-        int64_t cell[3] = {0, 0, 0};
-        int dir[3] = {1, 1, 1};
-        double exit[3] = {0, 0, 0}, delta[3] = {0, 0, 0};
-        int64_t last = -1;  // the ray's last sample in the cell; -1: not started
+    /// A ray's samples as its walk through the macro cells locates them: sample k at
+    /// base + float(k)·step, the positions the samplers take (RaySamples::floatPosition).
+    struct Walk {
+        float base[3] = {0, 0, 0}, step[3] = {0, 0, 0};
+        float perStep[3] = {0, 0, 0};  // 1 / step (0 along an axis the ray does not move)
+        int64_t lastSample = -1;
+        Walk() = default;
+        explicit Walk(const RaySamples& ray) : lastSample(ray.count - 1)
+        {
+            const RaySamples::FloatSteps f = ray.floatSteps();
+            for (int a = 0; a < 3; ++a) {
+                base[a] = f.base[a], step[a] = f.step[a];
+                perStep[a] = step[a] != 0.0f ? 1.0f / step[a] : 0.0f;
+            }
+        }
+        void position(int64_t k, float p[3]) const
+        {
+            const float u = float(int32_t(k));
+            for (int a = 0; a < 3; ++a) p[a] = base[a] + u * step[a];
+        }
     };
 
     /// What a ray carries from one segment to the next.
@@ -177,10 +194,9 @@ private:
         double attenuationSum = 0;           // attenuated_mip: Δ_vox·Σ_{j<i} s_j
         float sUpper = -1, gUpper = -1;      // bounds on the rest of the ray (saturated())
         int64_t emptyFrom = INT64_MAX;       // samples from here on lie in empty cells
-        double perStep[3] = {0, 0, 0};       // 1 / stepIndex (0 along an axis it does not move)
-        int64_t failedTo[MacroGrid::kLevels] = {-1, -1, -1};  // per level: the last sample of
-                                                                  // the cell that could not be crossed
-        Dda dda;
+        int64_t failedTo[MacroGrid::kLevels] = {-1, -1, -1};  // per coarse level: the last sample
+                                                                  // of the cell that could not be crossed
+        Walk walk;
     };
 
     MeasureState& state(size_t m, int r) { return mStates[m * kPacket + size_t(r)]; }
@@ -192,21 +208,20 @@ private:
     {
         RayState& st = mRayState[r];
         while (st.next < st.end) {
-            // The widest cell first (wide empty space), each level's cells tried once as
-            // the ray enters them; then fine cells, walked by a 3D DDA.
+            // The widest cell first (wide empty space), each coarse cell tried once as the
+            // ray enters it; then the fine cell, tried again after every segment.
+            float p[3];
+            st.walk.position(st.next, p);
             bool crossed = false;
-            for (int level = MacroGrid::kLevels - 1; level > 0 && !crossed; --level) {
-                if (st.next <= st.failedTo[level]) continue;
+            for (int level = MacroGrid::kLevels - 1; level >= 0 && !crossed; --level) {
+                if (level > 0 && st.next <= st.failedTo[level]) continue;
                 int64_t cell[3];
-                const int64_t last = cellOf(r, st.next, level, cell);
-                crossed = tryCross(r, mMacro->range(level, cell[0], cell[1], cell[2]), last);
+                const int64_t last = lastInCell(st.walk, st.next, p, level, cell);
+                const SkipCells::Cell& c = mCells->cell(level, cell[0], cell[1], cell[2]);
+                crossed = tryCross(r, c, last);
                 if (!crossed) st.failedTo[level] = last;
             }
-            if (crossed) continue;
-            Dda& d = st.dda;
-            if (d.last < 0) startDda(r);
-            while (d.last < st.next) stepDda(r);
-            if (!tryCross(r, mMacro->range(0, d.cell[0], d.cell[1], d.cell[2]), d.last)) return;
+            if (!crossed) return;
         }
     }
 
@@ -218,13 +233,13 @@ private:
     {
         RayState& st = mRayState[r];
         int64_t first = 0;
-        mTransparent->clip(*mRays[r], TransparentCells::Keep::NotEmpty, first, st.emptyFrom);
-        if (first > 0 && cross(r, emptySpan(0, first, true))) st.next = first;
+        mCells->clip(*mRays[r], SkipCells::Keep::NotEmpty, first, st.emptyFrom);
+        if (first > 0 && cross(r, emptySpan(0, first, true), true)) st.next = first;
     }
     void skipTrailingEmpty(int r)
     {
         RayState& st = mRayState[r];
-        if (cross(r, emptySpan(st.next, st.end - st.next, st.alpha == 0.0f))) st.next = st.end;
+        if (cross(r, emptySpan(st.next, st.end - st.next, st.alpha == 0.0f), true)) st.next = st.end;
     }
     static SkipSpan emptySpan(int64_t first, int64_t count, bool alphaZero)
     {
@@ -236,93 +251,51 @@ private:
         return span;
     }
 
-    /// Crosses samples next … last of ray r in closed form when its mode and measures can.
-    bool tryCross(int r, const MacroGrid::Range& cellRange, int64_t last)
+    /// Crosses samples next … last of ray r (all in the cell) in closed form when its
+    /// mode and measures can.
+    bool tryCross(int r, const SkipCells::Cell& cell, int64_t last)
     {
         RayState& st = mRayState[r];
-        const MacroGrid::Range range = MacroGrid::widened(cellRange);
         SkipSpan span;
         span.first = st.next;
         span.count = last - st.next + 1;
-        span.sMin = range.sMin, span.sMax = range.sMax, span.gMax = range.gMax;
+        span.sMin = cell.range.sMin, span.sMax = cell.range.sMax, span.gMax = cell.range.gMax;
         span.alphaZero = st.alpha == 0.0f;
-        if (!cross(r, span)) return false;
+        if (!cross(r, span, cell.transparent)) return false;
         st.next = last + 1;
         return true;
     }
 
-    /// The fine cell of ray r's next sample, and where the ray leaves it along each axis.
-    void startDda(int r)
+    /// The macro cell (at a level) of sample k, at position p, and the last sample of the
+    /// ray in it. In float: a sample that a rounding puts in the next cell, or a last
+    /// sample a rounding past the cell's face, is harmless, as the cells' ranges include
+    /// a one-voxel apron (the rounding is ~1e-7 of the distance, ~3e-5 voxel at 256).
+    int64_t lastInCell(const Walk& w, int64_t k, const float p[3], int level, int64_t cell[3]) const
     {
-        RayState& st = mRayState[r];
-        const RaySamples& ray = *mRays[r];
-        Dda& d = st.dda;
-        constexpr double kCell = MacroGrid::kCell;
-        const double u = double(st.next) + ray.offset;
+        const float size = float(MacroGrid::cellSize(level)), perCell = 1.0f / size;  // powers of 2: exact
+        const auto& n = mCells->counts(level);
+        float exit = std::numeric_limits<float>::infinity();
         for (int a = 0; a < 3; ++a) {
-            const double step = ray.stepIndex[a];
-            d.cell[a] = std::clamp<int64_t>(int64_t(std::floor((ray.p0[a] + u * step) / kCell)), 0,
-                                            mMacro->cells(0)[a] - 1);
-            d.dir[a] = step > 0 ? 1 : -1;
-            if (step == 0.0) {
-                d.exit[a] = d.delta[a] = std::numeric_limits<double>::infinity();
-                continue;
-            }
-            const double face = double(step > 0 ? d.cell[a] + 1 : d.cell[a]) * kCell;
-            d.exit[a] = (face - ray.p0[a]) * st.perStep[a] - ray.offset;
-            d.delta[a] = kCell * std::abs(st.perStep[a]);
+            cell[a] = std::clamp<int64_t>(int64_t(std::floor(p[a] * perCell)), 0, n[a] - 1);
+            if (w.step[a] == 0.0f) continue;
+            const float face = float(w.step[a] > 0.0f ? cell[a] + 1 : cell[a]) * size;
+            exit = std::min(exit, (face - w.base[a]) * w.perStep[a]);
         }
-        d.last = std::max(lastIn(r), st.next);
-    }
-
-    /// Moves the DDA of ray r into the next fine cell along the ray.
-    void stepDda(int r)
-    {
-        Dda& d = mRayState[r].dda;
-        const int a = d.exit[0] <= d.exit[1] ? (d.exit[0] <= d.exit[2] ? 0 : 2) : (d.exit[1] <= d.exit[2] ? 1 : 2);
-        d.cell[a] = std::clamp<int64_t>(d.cell[a] + d.dir[a], 0, mMacro->cells(0)[a] - 1);
-        d.exit[a] += d.delta[a];
-        d.last = lastIn(r);
-    }
-
-    /// The ray's last sample before it leaves the DDA's cell.
-    int64_t lastIn(int r) const
-    {
-        const Dda& d = mRayState[r].dda;
-        const double exit = std::min({d.exit[0], d.exit[1], d.exit[2]});
-        const int64_t end = mRays[r]->count - 1;
-        return exit >= double(end) ? end : int64_t(std::floor(exit));
-    }
-
-    /// The macro cell (at a level) of sample k of ray r, and the ray's last sample in it.
-    /// A last sample a rounding past the cell's face is harmless: the cells' ranges
-    /// include a one-voxel apron.
-    int64_t cellOf(int r, int64_t k, int level, int64_t cell[3]) const
-    {
-        const RaySamples& ray = *mRays[r];
-        const double kCell = MacroGrid::cellSize(level), perCell = 1.0 / kCell;  // powers of 2: exact
-        const double u = double(k) + ray.offset;
-        int64_t last = ray.count - 1;
-        for (int a = 0; a < 3; ++a) {
-            const double p = ray.p0[a] + u * ray.stepIndex[a];
-            cell[a] = std::clamp<int64_t>(int64_t(std::floor(p * perCell)), 0, mMacro->cells(level)[a] - 1);
-            const double step = ray.stepIndex[a];
-            if (step == 0.0) continue;
-            const double face = double(step > 0 ? cell[a] + 1 : cell[a]) * kCell;
-            last = std::min(last, int64_t(std::floor((face - ray.p0[a]) * mRayState[r].perStep[a] - ray.offset)));
-        }
-        return std::max(last, k);
+        if (exit >= float(w.lastSample)) return w.lastSample;
+        if (!(exit > float(k))) return k;  // behind the sample (a rounding), or NaN from a tiny step
+        return std::max(int64_t(std::floor(exit)), k);
     }
 
     /// Advances ray r's state over the span if that is exact in its mode.
-    bool cross(int r, const SkipSpan& span)
+    /// @param transparent  every sample of the span has opacity 0.
+    bool cross(int r, const SkipSpan& span, bool transparent)
     {
         RayState& st = mRayState[r];
         const bool constant = span.sMin == span.sMax;
         switch (mSettings.compositing.mode) {
-        case Mode::Dvr: return transparent(span);
+        case Mode::Dvr: return transparent;
         case Mode::Ibatm: {
-            if (!transparent(span)) return false;
+            if (!transparent) return false;
             for (size_t m = 0; m < mMeasures.size(); ++m) {
                 mTrial[m] = state(m, r);
                 if (!mMeasures[m]->skip(span, mTrial[m])) return false;
@@ -353,12 +326,6 @@ private:
         }
     }
 
-    /// Whether every sample in the span is classified with opacity 0 (SPEC §3).
-    bool transparent(const SkipSpan& span) const
-    {
-        return transparentRange(mSettings.transfer, span.sMin, span.sMax, span.gMax);
-    }
-
     /// Early termination is exact for ray r once no measure can produce a δ again: the
     /// voxel maxima over the cells the rest of the ray crosses bound its samples (up to
     /// one float rounding of the interpolation, MODEL.md §8).
@@ -367,13 +334,14 @@ private:
         RayState& st = mRayState[r];
         if (st.sUpper < 0.0f) {
             // Walked once per ray: later samples are a subset, so these bounds stay valid.
-            const RaySamples& ray = *mRays[r];
             st.sUpper = st.gUpper = 0.0f;
-            for (int64_t k = st.next; k < ray.count;) {
+            for (int64_t k = st.next; k <= st.walk.lastSample;) {
                 int64_t cell[3];
+                float p[3];
+                st.walk.position(k, p);
                 // 32-voxel cells: looser bounds than fine ones, but a sixty-fourth of the
                 // cells to look up, which measured faster on CT (results/bench).
-                const int64_t last = cellOf(r, k, 2, cell);
+                const int64_t last = lastInCell(st.walk, k, p, 2, cell);
                 const MacroGrid::Range& range = mMacro->range(2, cell[0], cell[1], cell[2]);
                 st.sUpper = std::max(st.sUpper, range.sMax);
                 st.gUpper = std::max(st.gUpper, std::min(range.gMax, 1.0f));  // g is clamped to 1
@@ -915,10 +883,10 @@ private:
     std::vector<float> mWeights;
     std::vector<MeasureState> mStates;  // [measure · kPacket + ray]
     bool mComposites = true, mShade = false, mGrey = true, mTerminate = false, mTerminateSaturated = false,
-         mClipToOpaque = false, mClipToNonZero = false, mSkipEmptyEnds = false, mWalkTransparentOnly = false,
+         mClipToOpaque = false, mClipToNonZero = false, mSkipEmptyEnds = false, mWalk = false, mWalkTransparentOnly = false,
          mLaneMeasures = false;
     const MacroGrid* mMacro = nullptr;
-    const TransparentCells* mTransparent = nullptr;
+    const SkipCells* mCells = nullptr;
     std::vector<MeasureState> mTrial;    // measure states while a skip is tried
     float mMaxColour = 1;
 

@@ -57,11 +57,10 @@ RenderResult renderFast(const Volume& volume, const RenderSettings& settings)
     const auto camera = makeCamera(settings.camera, settings.sampling, volume.geometry());
     const VolumeGeometry& geom = volume.geometry();
     const Mode mode = settings.compositing.mode;
-    std::optional<TransparentCells> transparent;
-    if (settings.skipping && volume.macro &&
-        (mode == Mode::Dvr || mode == Mode::Ibatm || mode == Mode::Mip || mode == Mode::Minip))
-        transparent.emplace(*volume.macro, settings.transfer, walkLevel(volume, settings));
-    const TransparentCells* cells = transparent ? &*transparent : nullptr;
+    std::optional<SkipCells> skipCells;
+    if (settings.skipping && volume.macro && mode != Mode::Mida && mode != Mode::AttenuatedMip)
+        skipCells.emplace(*volume.macro, settings.transfer, walkLevel(volume, settings));
+    const SkipCells* cells = skipCells ? &*skipCells : nullptr;
     if (volume.dense) {
         const DenseSampler sampler(*volume.dense);
         return renderTiles(*camera, settings, [&] {
