@@ -22,6 +22,8 @@ enum class Precision { Float, Double };
 struct ActiveMeasure {
     std::shared_ptr<const Measure> measure;
     double weight = 0;
+    /// Measure::bind already applied for the volume rendered: render() leaves it as it is.
+    bool bound = false;
 };
 
 struct CompositingSettings {

@@ -78,8 +78,11 @@ RenderResult render(Volume& volume, const RenderSettings& unbound)
     // Measures that precompute from the volume get their bound copies.
     RenderSettings settings = unbound;
     const auto bindStart = std::chrono::steady_clock::now();
-    for (auto& m : settings.compositing.measures)
+    for (auto& m : settings.compositing.measures) {
+        if (m.bound) continue;
         if (auto bound = m.measure->bind(volume)) m.measure = std::move(bound);
+        m.bound = true;
+    }
     const double bindMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bindStart).count();
     double gradientMs = 0;
     if (requiredInputs(settings) & kNeedGradient) {

@@ -29,8 +29,8 @@ struct RenderResult {
 
 /// Renders with `settings.precision`: the float fast path or the float64 reference.
 /// Computes first what the settings need: gradients, the macro cells for skipping,
-/// and measures bound to the volume (Measure::bind). Deterministic for any thread
-/// count and tile size.
+/// and measures bound to the volume (Measure::bind; those marked ActiveMeasure::bound
+/// are used as they are). Deterministic for any thread count and tile size.
 RenderResult render(Volume& volume, const RenderSettings& settings);
 
 /// The fast path: float, segment-wise measures, tiles over every core. Expects what

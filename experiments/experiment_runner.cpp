@@ -5,6 +5,7 @@
 #include "core/render_config.h"
 #include "core/renderer.h"
 #include "core/tonemap.h"
+#include "experiments/bound_measures.h"
 #include "experiments/experiment.h"
 #include "experiments/json_writer.h"
 #include "experiments/montage.h"
@@ -190,6 +191,7 @@ public:
         Volume volume;
         std::string volumeYaml;  ///< "volume:\n  ..." resolved, for config.resolved.yaml
         double loadMs = 0, gradientMs = 0;
+        BoundMeasures bound;     ///< the variants' measures bound to this volume, each once
     };
 
     /// Announces one future user (before any acquire), so the slot knows when it is done.
@@ -630,6 +632,11 @@ RunSummary runExperiment(const RunOptions& options)
                 const auto slot = cache.acquire(p, spec.baseDir);
                 RenderSettings settings = p.settings;
                 settings.threads = threadsPerRender;
+                slot->bound.bind(slot->volume, settings, [&](const std::string& name) {
+                    const YAML::Node& resolved = p.resolved;  // const: a lookup adds no key
+                    const YAML::Node params = resolved["compositing"]["measures"][name];
+                    return params ? emitYaml(params) : std::string();
+                });
                 const RenderResult result = render(slot->volume, settings);
                 for (const float v : result.image.pixels)
                     if (!std::isfinite(v)) throw ValueError("the render produced a non-finite value");

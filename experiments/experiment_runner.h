@@ -25,7 +25,9 @@
 /// - a lock file stops a second run of the same experiment from writing at the same time.
 ///
 /// Volumes are cached across variants by their volume section, with gradients computed
-/// once when any variant needs them, and dropped after the last variant that uses them.
+/// once when any variant needs them, and dropped after the last variant that uses them;
+/// so are the measures bound to them (experiments/bound_measures.h): a sweep over
+/// local_variance's weight binds its variance field once.
 #pragma once
 
 #include <iosfwd>
