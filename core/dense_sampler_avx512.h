@@ -65,21 +65,53 @@ inline Lanes16 loadLanes(const float* bx, const float* by, const float* bz, cons
 /// diagonally, which the hardware prefetchers do not follow (8 measured best).
 inline constexpr int kPrefetchAhead = 8;
 
-/// Prefetches the four corner rows (y, z, y + 1, z + 1) of the packet's corner lanes
-/// at sample i + kPrefetchAhead; `voxel` is the byte size of one voxel's record.
-inline void prefetchAhead(const LaneGrid& g, const Lanes16& l, int i, const void* base, int64_t voxel)
-{
-    alignas(64) int32_t ahead[16];
-    _mm512_store_si512(ahead, locate16(g, l, i + kPrefetchAhead).b);
-    const int64_t sy = voxel * g.strideY, sz = voxel * g.strideZ;
-    for (int j : {0, 3, 12, 15}) {  // the corners of the 4 × 4 pixel block
-        const char* p = static_cast<const char*>(base) + voxel * int64_t(ahead[j]);
-        _mm_prefetch(p, _MM_HINT_T0);
-        _mm_prefetch(p + sy, _MM_HINT_T0);
-        _mm_prefetch(p + sz, _MM_HINT_T0);
-        _mm_prefetch(p + sy + sz, _MM_HINT_T0);
+/// Each row of the lanes located once, kPrefetchAhead rows before it is sampled: the
+/// prefetch of its voxels and its sampling share the location (a ring of rows), which
+/// otherwise took two of the cell arithmetic per row.
+class RowsAhead {
+public:
+    /// @param voxel  the byte size of one voxel's record at `base`
+    RowsAhead(const LaneGrid& g, const Lanes16& l, int n, const void* base, int64_t voxel)
+        : mG(g), mL(l), mBase(static_cast<const char*>(base)), mVoxel(voxel)
+    {
+        for (int i = 0; i < kPrefetchAhead && i < n; ++i) mRing[i] = locate16(g, l, i);
     }
-}
+
+    /// Row i located; prefetches the voxels of row i + kPrefetchAhead, located for then.
+    /// Rows past the segment are prefetched too: the ray's next segment starts there.
+    [[gnu::always_inline]] Cells16 take(int i)
+    {
+        Cells16& slot = mRing[i % kPrefetchAhead];
+        const Cells16 c = slot;
+        slot = locate16(mG, mL, i + kPrefetchAhead);
+        prefetch(slot.b);
+        return c;
+    }
+
+private:
+    /// The four corner rows (y, z, y + 1, z + 1) of the packet's corner lanes. Always
+    /// inline: GCC takes a function that only prefetches for one without effects, and
+    /// drops its calls.
+    [[gnu::always_inline]] void prefetch(__m512i cells) const
+    {
+        alignas(64) int32_t ahead[16];
+        _mm512_store_si512(ahead, cells);
+        const int64_t sy = mVoxel * mG.strideY, sz = mVoxel * mG.strideZ;
+        for (int j : {0, 3, 12, 15}) {  // the corners of the 4 × 4 pixel block
+            const char* p = mBase + mVoxel * int64_t(ahead[j]);
+            _mm_prefetch(p, _MM_HINT_T0);
+            _mm_prefetch(p + sy, _MM_HINT_T0);
+            _mm_prefetch(p + sz, _MM_HINT_T0);
+            _mm_prefetch(p + sy + sz, _MM_HINT_T0);
+        }
+    }
+
+    const LaneGrid& mG;
+    const Lanes16& mL;
+    const char* mBase;
+    int64_t mVoxel;
+    Cells16 mRing[kPrefetchAhead];
+};
 
 /// wa·a + wb·c, multiplied and added separately (the portable path's rounding).
 inline __m512 lerp(__m512 wa, __m512 a, __m512 wb, __m512 c)
@@ -122,9 +154,9 @@ struct PairGather {
     const __m512 one = _mm512_set1_ps(1.0f);
     const __m512i sY = _mm512_set1_epi32(g.strideY), sZ = _mm512_set1_epi32(g.strideZ);
     const PairGather pairs;
+    RowsAhead rows(g, l, n, g.voxels, sizeof(float));
     for (int i = 0; i < n; ++i) {
-        prefetchAhead(g, l, i, g.voxels, sizeof(float));
-        const Cells16 c = locate16(g, l, i);
+        const Cells16 c = rows.take(i);
         __m512 v00, w00, v10, w10, v01, w01, v11, w11;  // v: x-low, w: x-high; yz suffix
         pairs(g.voxels, c.b, v00, w00);
         pairs(g.voxels, _mm512_add_epi32(c.b, sY), v10, w10);
@@ -187,9 +219,9 @@ struct PairGather {
     const __m512i hi = _mm512_set_epi32(31, 27, 23, 19, 15, 11, 7, 3, 30, 26, 22, 18, 14, 10, 6, 2);
     const __m512i first = _mm512_set_epi32(23, 22, 21, 20, 19, 18, 17, 16, 7, 6, 5, 4, 3, 2, 1, 0);
     const __m512i second = _mm512_set_epi32(31, 30, 29, 28, 27, 26, 25, 24, 15, 14, 13, 12, 11, 10, 9, 8);
+    RowsAhead rows(g, l, n, packed, 4 * sizeof(float));
     for (int i = 0; i < n; ++i) {
-        prefetchAhead(g, l, i, packed, 4 * sizeof(float));
-        const Cells16 c = locate16(g, l, i);
+        const Cells16 c = rows.take(i);
         _mm512_store_si512(at, address(_mm512_castsi512_si256(c.b)));
         _mm512_store_si512(at + 8, address(_mm512_extracti64x4_epi64(c.b, 1)));
         // Read back from memory: one load per lane instead of three extracts, which GCC
