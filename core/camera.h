@@ -36,6 +36,11 @@ struct RaySamples {
     /// few ulps of the box size, covered by the macro cells' one-voxel apron.
     struct FloatSteps {
         float base[3], step[3];
+        void position(int64_t k, float p[3]) const
+        {
+            const float u = float(int32_t(k));
+            for (int a = 0; a < 3; ++a) p[a] = base[a] + u * step[a];
+        }
     };
     FloatSteps floatSteps() const
     {
@@ -45,9 +50,9 @@ struct RaySamples {
     }
     std::array<float, 3> floatPosition(int64_t k) const
     {
-        const FloatSteps f = floatSteps();
-        const float u = float(int32_t(k));
-        return {f.base[0] + u * f.step[0], f.base[1] + u * f.step[1], f.base[2] + u * f.step[2]};
+        std::array<float, 3> p;
+        floatSteps().position(k, p.data());
+        return p;
     }
 };
 

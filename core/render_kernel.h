@@ -79,9 +79,7 @@ public:
         mClipToOpaque = mCells && (mode == Mode::Dvr || (mode == Mode::Ibatm && mMeasures.empty()));
         mClipToNonZero = mCells && (mode == Mode::Mip || mode == Mode::Minip);
         mSkipEmptyEnds = mCells && mode == Mode::Ibatm && !mMeasures.empty();
-        // mida and attenuated_mip cross nothing (every sample counts): they do not walk.
-        mWalk = mCells && mode != Mode::Mida && mode != Mode::AttenuatedMip;
-        // dvr and ibatm skip only transparent cells: a ray in another does not walk.
+        mWalk = mCells && crossesSpans(mode);
         mWalkTransparentOnly = mode == Mode::Dvr || mode == Mode::Ibatm;
     }
 
@@ -116,11 +114,7 @@ public:
             for (int r = 0; r < n; ++r) {
                 RayState& st = mRayState[r];
                 if (!st.done && mSkipEmptyEnds && st.next >= st.emptyFrom && st.next < st.end) skipTrailingEmpty(r);
-                if (!st.done && mWalk && st.next < st.end) {
-                    float p[3];
-                    st.walk.position(st.next, p);
-                    if (!mWalkTransparentOnly || mCells->at(p)) skipEmpty(r);
-                }
+                if (!st.done && mWalk) skipEmpty(r);
                 if (st.done || st.next >= st.end) continue;
                 firsts[nl] = st.next;
                 counts[nl] = int(std::min<int64_t>(Segment::kCapacity, st.end - st.next));
@@ -158,25 +152,16 @@ public:
     }
 
 private:
-    /// A ray's samples as its walk through the macro cells locates them: sample k at
-    /// base + float(k)·step, the positions the samplers take (RaySamples::floatPosition).
+    /// A ray's samples as its walk through the macro cells locates them: at the positions
+    /// the samplers take (RaySamples::floatPosition).
     struct Walk {
-        float base[3] = {0, 0, 0}, step[3] = {0, 0, 0};
+        RaySamples::FloatSteps at{};
         float perStep[3] = {0, 0, 0};  // 1 / step (0 along an axis the ray does not move)
         int64_t lastSample = -1;
         Walk() = default;
-        explicit Walk(const RaySamples& ray) : lastSample(ray.count - 1)
+        explicit Walk(const RaySamples& ray) : at(ray.floatSteps()), lastSample(ray.count - 1)
         {
-            const RaySamples::FloatSteps f = ray.floatSteps();
-            for (int a = 0; a < 3; ++a) {
-                base[a] = f.base[a], step[a] = f.step[a];
-                perStep[a] = step[a] != 0.0f ? 1.0f / step[a] : 0.0f;
-            }
-        }
-        void position(int64_t k, float p[3]) const
-        {
-            const float u = float(int32_t(k));
-            for (int a = 0; a < 3; ++a) p[a] = base[a] + u * step[a];
+            for (int a = 0; a < 3; ++a) perStep[a] = at.step[a] != 0.0f ? 1.0f / at.step[a] : 0.0f;
         }
     };
 
@@ -207,11 +192,13 @@ private:
     void skipEmpty(int r)
     {
         RayState& st = mRayState[r];
-        while (st.next < st.end) {
+        for (bool first = true; st.next < st.end; first = false) {
+            float p[3];
+            st.walk.at.position(st.next, p);
+            // dvr and ibatm skip only transparent cells: a ray in another does not walk.
+            if (first && mWalkTransparentOnly && !mCells->at(p)) return;
             // The widest cell first (wide empty space), each coarse cell tried once as the
             // ray enters it; then the fine cell, tried again after every segment.
-            float p[3];
-            st.walk.position(st.next, p);
             bool crossed = false;
             for (int level = MacroGrid::kLevels - 1; level >= 0 && !crossed; --level) {
                 if (level > 0 && st.next <= st.failedTo[level]) continue;
@@ -277,9 +264,9 @@ private:
         float exit = std::numeric_limits<float>::infinity();
         for (int a = 0; a < 3; ++a) {
             cell[a] = std::clamp<int64_t>(int64_t(std::floor(p[a] * perCell)), 0, n[a] - 1);
-            if (w.step[a] == 0.0f) continue;
-            const float face = float(w.step[a] > 0.0f ? cell[a] + 1 : cell[a]) * size;
-            exit = std::min(exit, (face - w.base[a]) * w.perStep[a]);
+            if (w.at.step[a] == 0.0f) continue;
+            const float face = float(w.at.step[a] > 0.0f ? cell[a] + 1 : cell[a]) * size;
+            exit = std::min(exit, (face - w.at.base[a]) * w.perStep[a]);
         }
         if (exit >= float(w.lastSample)) return w.lastSample;
         if (!(exit > float(k))) return k;  // behind the sample (a rounding), or NaN from a tiny step
@@ -338,7 +325,7 @@ private:
             for (int64_t k = st.next; k <= st.walk.lastSample;) {
                 int64_t cell[3];
                 float p[3];
-                st.walk.position(k, p);
+                st.walk.at.position(k, p);
                 // 32-voxel cells: looser bounds than fine ones, but a sixty-fourth of the
                 // cells to look up, which measured faster on CT (results/bench).
                 const int64_t last = lastInCell(st.walk, k, p, 2, cell);

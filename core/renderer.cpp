@@ -58,7 +58,7 @@ RenderResult renderFast(const Volume& volume, const RenderSettings& settings)
     const VolumeGeometry& geom = volume.geometry();
     const Mode mode = settings.compositing.mode;
     std::optional<SkipCells> skipCells;
-    if (settings.skipping && volume.macro && mode != Mode::Mida && mode != Mode::AttenuatedMip)
+    if (settings.skipping && volume.macro && crossesSpans(mode))
         skipCells.emplace(*volume.macro, settings.transfer, walkLevel(volume, settings));
     const SkipCells* cells = skipCells ? &*skipCells : nullptr;
     if (volume.dense) {

@@ -20,6 +20,7 @@
 
 #include "core/camera.h"
 #include "core/macro_grid.h"
+#include "core/render_settings.h"
 #include "core/transfer_function.h"
 
 #include <tbb/parallel_for.h>
@@ -31,6 +32,10 @@
 #include <vector>
 
 namespace ibatm {
+
+/// Whether a mode can cross any span in closed form: not mida and attenuated_mip, where
+/// every sample counts. Only these renders build SkipCells, and only their rays walk.
+inline bool crossesSpans(Mode mode) { return mode != Mode::Mida && mode != Mode::AttenuatedMip; }
 
 /// Whether every sample with s ∈ [sMin, sMax] and g ≤ gMax gets opacity 0 (SPEC §3).
 inline bool transparentRange(const TransferFunction& tf, float sMin, float sMax, float gMax)
