@@ -1,0 +1,38 @@
+/// @file voxel_passes.h
+/// @brief The streaming passes over a dense volume's native voxels (SPEC §1–2).
+///
+/// Each is one parallel pass that reads the voxels once and writes only what the render
+/// reads: the finite data range, the normalised values, G = max |∇s|, the packed
+/// {s, ∇s/G} records. Results do not depend on the thread count.
+#pragma once
+
+#include "core/raw_grid.h"
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+
+namespace ibatm {
+
+/// What a scan of the native values finds (SPEC §1).
+struct ValueRange {
+    double min = 0, max = 0;  ///< over finite voxels; both 0 when none is finite
+    size_t nonFinite = 0;     ///< NaN and ±Inf voxels
+};
+ValueRange scanValueRange(const RawGrid& grid);
+
+/// s = float(normaliseValue(v, lo, hi)) for every voxel, x fastest, into out[voxelCount()].
+void normaliseValues(const RawGrid& grid, double lo, double hi, float* out);
+
+/// G of SPEC §2: the largest |∇s| over all voxel centres, ∇s from numpy.gradient(s,
+/// *spacing, edge_order=1) in double on s normalised in double.
+double gradientMax(const RawGrid& grid, double lo, double hi);
+
+/// Writes the packed records {s, ∇s/G} (4 floats; components 0 when G = 0) of voxel
+/// (i, j, k) at record i + j·strides[1] + k·strides[2] of `out`, with the same bits as
+/// float(double(float(∇s)) / G-scaled); the records between rows and slabs are left as
+/// they are (the caller zeroes them).
+void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
+                        const std::array<int64_t, 3>& strides, float* out);
+
+}  // namespace ibatm
