@@ -1,6 +1,9 @@
 # ibatm_experiments: the render driver and the command-line front end.
 file(GLOB IBATM_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 list(FILTER IBATM_EXPERIMENT_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+# Sweeps over many processes and machines: --shard, `ibatm slurm` (experiments/cluster/).
+file(GLOB IBATM_CLUSTER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cluster/*.cpp)
+list(APPEND IBATM_EXPERIMENT_SOURCES ${IBATM_CLUSTER_SOURCES})
 add_library(ibatm_experiments STATIC ${IBATM_EXPERIMENT_SOURCES})
 add_library(ibatm::experiments ALIAS ibatm_experiments)
 target_link_libraries(ibatm_experiments PUBLIC ibatm_measures ibatm_core PRIVATE ibatm_warnings)

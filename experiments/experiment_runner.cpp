@@ -6,6 +6,10 @@
 #include "core/renderer.h"
 #include "core/tonemap.h"
 #include "experiments/bound_measures.h"
+#include "experiments/cluster/cores.h"
+#include "experiments/cluster/render_cost.h"
+#include "experiments/cluster/run_lock.h"
+#include "experiments/cluster/shard_report.h"
 #include "experiments/experiment.h"
 #include "experiments/json_writer.h"
 #include "experiments/montage.h"
@@ -83,6 +87,7 @@ struct Prepared {
 struct Record {
     bool valid = false;
     std::string hash, role, note, copiedFrom, datasetSource, datasetChecksum;
+    RecordOrigin origin;  ///< the host and shard that rendered it
     double renderMs = NAN;
     int64_t samples = 0, samplesNominal = 0, rays = 0;
     int threads = 0, width = 0, height = 0;
@@ -122,6 +127,7 @@ Record readRecord(const std::string& dir)
         r.copiedFrom = stringOr(n, "copied_from");
         r.datasetSource = stringOr(n, "dataset");
         r.datasetChecksum = stringOr(n, "dataset_checksum");
+        r.origin = {stringOr(n, "host"), stringOr(n, "shard")};
         r.renderMs = numberOr(n, "render_ms", NAN);
         r.samples = int64_t(numberOr(n, "samples", 0));
         r.samplesNominal = int64_t(numberOr(n, "samples_nominal", 0));
@@ -155,6 +161,7 @@ void writeRecord(const std::string& dir, const std::string& name, const Record& 
     j.field("render_ms", r.renderMs).field("samples", r.samples).field("samples_nominal", r.samplesNominal);
     j.field("rays", r.rays).field("threads", r.threads).field("width", r.width).field("height", r.height);
     j.field("dataset", r.datasetSource).field("dataset_checksum", r.datasetChecksum);
+    j.field("host", r.origin.host).field("shard", r.origin.shard);
     j.field("note", r.note).field("copied_from", r.copiedFrom);
     j.field("reference", r.reference).field("reference_hash", r.referenceHash).field("metrics_key", r.metricsKey);
     j.key("metrics").beginObject();
@@ -444,27 +451,6 @@ std::string runPlot(const std::string& csv, const PlotSpec& plot, const std::str
     return "";
 }
 
-/// Holds an exclusive lock on results/<experiment>/.lock for the run's lifetime.
-class RunLock {
-public:
-    explicit RunLock(const std::string& dir)
-    {
-        const std::string path = (fs::path(dir) / ".lock").string();
-        mFd = ::open(path.c_str(), O_CREAT | O_RDWR | O_CLOEXEC, 0644);
-        if (mFd < 0) throw IoError(path, "cannot create the lock file");
-        if (::flock(mFd, LOCK_EX | LOCK_NB) != 0) {
-            ::close(mFd);
-            throw IoError(dir, "another `ibatm run` is writing this experiment");
-        }
-    }
-    ~RunLock() { ::close(mFd); }
-    RunLock(const RunLock&) = delete;
-    RunLock& operator=(const RunLock&) = delete;
-
-private:
-    int mFd = -1;
-};
-
 /// Removes temporaries a killed run left behind (hidden `.NAME.tmp.PID` files).
 void removeStaleTemporaries(const std::string& dir)
 {
@@ -477,6 +463,20 @@ void removeStaleTemporaries(const std::string& dir)
             stale.push_back(it->path());
     }
     for (const auto& p : stale) fs::remove(p, ec);
+}
+
+/// The renders `shard` does of those `selected` (experiments/cluster/shard.h).
+std::vector<bool> shardSelection(const std::vector<Prepared>& prepared, const std::map<std::string, size_t>& byName,
+                                 const std::vector<bool>& selected, const ShardSpec& shard)
+{
+    std::vector<ShardRender> renders;
+    for (size_t i = 0; i < prepared.size(); ++i) {
+        const Prepared& p = prepared[i];
+        const std::string& ref = p.spec->reference;
+        renders.push_back({{p.spec->name, plannedRenderCost(p.settings, p.volumeNode), p.hash, ""},
+                           ref.empty() ? -1 : int(byName.at(ref)), bool(selected[i])});
+    }
+    return selectShard(renders, shard);
 }
 
 std::string paramText(const YAML::Node& v)
@@ -565,10 +565,11 @@ RunSummary runExperiment(const RunOptions& options)
         if (std::find(selected.begin(), selected.end(), true) == selected.end())
             throw UsageError("--only " + options.only + " matches no variant of " + spec.name);
     }
+    if (options.shard) selected = shardSelection(prepared, byName, selected, *options.shard);
 
     fs::create_directories(summary.outDir);
-    const RunLock runLock(summary.outDir);
-    removeStaleTemporaries(summary.outDir);
+    const RunLock runLock(summary.outDir, options.shard);
+    if (!options.shard) removeStaleTemporaries(summary.outDir);  // a shard's peers may be writing theirs
 
     std::vector<Record> records(prepared.size());
     std::vector<std::string> status(prepared.size(), "not selected");
@@ -610,7 +611,7 @@ RunSummary runExperiment(const RunOptions& options)
     VolumeCache cache;
     for (size_t i : toRender)
         cache.expect(prepared[i].volumeKey, requiredInputs(prepared[i].settings) & kNeedGradient);
-    const int hw = int(std::max(1u, std::thread::hardware_concurrency()));
+    const int hw = coresAvailable();
     const int jobs = std::clamp(options.jobs, 1, std::max<int>(1, int(toRender.size())));
     const int threadsPerRender = std::max(1, hw / jobs);
     Progress progress(out, int(toRender.size() + toCopy.size()), options.progressBar);
@@ -662,6 +663,7 @@ RunSummary runExperiment(const RunOptions& options)
                 r.height = result.stats.height;
                 r.datasetSource = slot->volume.stats().source;
                 r.datasetChecksum = slot->volume.stats().checksum;
+                r.origin = {hostName(), options.shard ? options.shard->text() : ""};
                 writeRecord(p.dir, p.spec->name, r);  // last: the commit marker
                 {
                     std::lock_guard rl(recordMutex);
@@ -718,7 +720,7 @@ RunSummary runExperiment(const RunOptions& options)
     };
     for (size_t i = 0; i < prepared.size(); ++i) {
         Record& r = records[i];
-        if (!r.valid || prepared[i].spec->isReference) continue;
+        if (!r.valid || prepared[i].spec->isReference || (options.shard && !selected[i])) continue;
         const std::string& refName = prepared[i].spec->reference;
         const Record* ref = refName.empty() ? nullptr : &records[byName.at(refName)];
         if (ref && !ref->valid) continue;  // the reference failed or was not rendered
@@ -741,6 +743,23 @@ RunSummary runExperiment(const RunOptions& options)
         } catch (const std::exception& e) {
             fail(i, std::string("metrics: ") + e.what());
         }
+    }
+
+    if (options.shard) {  // the tables are the plain run's, from every shard's records
+        int assigned = 0, skipped = 0;
+        for (size_t i = 0; i < prepared.size(); ++i) {
+            assigned += selected[i];
+            skipped += selected[i] && status[i] == "up to date";
+        }
+        writeShardReport(summary.outDir, *options.shard,
+                         {assigned, summary.rendered, summary.copied, skipped, int(summary.failures.size())},
+                         started, utcNow());
+        summary.skipped = skipped;
+        summary.failed = int(summary.failures.size());
+        out << spec.name << " shard " << options.shard->text() << ": " << assigned << " of " << prepared.size()
+            << " renders: " << summary.rendered << " rendered, " << summary.copied << " copied, " << summary.failed
+            << " failed in " << formatDuration(msSince(t0) / 1e3) << "\n";
+        return summary;
     }
 
     // --- metrics.csv: every render with a current record, in experiment order -----------
@@ -862,6 +881,10 @@ RunSummary runExperiment(const RunOptions& options)
             j.endObject();
         }
         j.endObject();
+        std::vector<RecordOrigin> origins;
+        for (const auto& r : records)
+            if (r.valid) origins.push_back(r.origin);
+        writeShardListing(j, summary.outDir, origins);
         j.key("variants").beginObject();
         for (size_t i = 0; i < prepared.size(); ++i) {
             j.key(prepared[i].spec->name).beginObject();

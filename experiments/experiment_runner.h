@@ -22,7 +22,11 @@
 /// - a variant that fails is reported and the others still run (exit code 6);
 /// - renders with the same hash are done once and copied (e.g. every weight-0 point of a
 ///   sweep is the same DVR image);
-/// - a lock file stops a second run of the same experiment from writing at the same time.
+/// - a lock file stops a second run of the same experiment from writing at the same time
+///   (experiments/cluster/run_lock.h: the shards of one experiment run together).
+///
+/// `--shard I/N` (experiments/cluster/shard.h) renders only the shard's share and writes
+/// only its records and shards/I-of-N.json; a plain run afterwards collects the tables.
 ///
 /// Volumes are cached across variants by their volume section, with gradients computed
 /// once when any variant needs them, and dropped after the last variant that uses them;
@@ -30,7 +34,10 @@
 /// local_variance's weight binds its variance field once.
 #pragma once
 
+#include "experiments/cluster/shard.h"
+
 #include <iosfwd>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -43,6 +50,7 @@ struct RunOptions {
     int jobs = 1;                        ///< variants rendered at the same time
     std::string dataRoot;                ///< --data-root ("" = IBATM_DATA or the default)
     std::string outRoot;                 ///< parent of <experiment>/ ("" = <repo>/results)
+    std::optional<ShardSpec> shard;      ///< --shard: only this share, only its records (cluster/)
     bool force = false;                  ///< re-render even when up to date
     bool plots = true;                   ///< run the plot script when the experiment asks
     bool progressBar = false;            ///< a \r progress bar (on a terminal) vs plain lines

@@ -31,6 +31,12 @@ Options:
                     ../shared/data beside the repository); a missing file renders the
                     experiment's fallback volume, with a note
   --out DIR         parent of <experiment>/ (default: results/ of the repository)
+  --shard I/N       render only shard I (0..N-1) of N: a share of the variants balanced
+                    by their planned cost, with the references it compares with; writes
+                    only its records and shards/I-of-N.json. Shards run at the same time
+                    (on one machine or many, over a shared folder); a plain run afterwards
+                    renders nothing and writes the tables and reports. `--shard slurm`
+                    takes I and N from a Slurm job array (see ibatm slurm --help)
   --force           render every selected variant again
   --no-plots        skip the plot script
   --help            this text
@@ -77,6 +83,8 @@ int runRunCommand(const Args& args)
             opt.dataRoot = next("a folder");
         } else if (a == "--out") {
             opt.outRoot = next("a folder");
+        } else if (a == "--shard") {
+            opt.shard = parseShard(next("I/N or slurm"));  // experiments/cluster/shard.h
         } else if (a == "--force") {
             opt.force = true;
         } else if (a == "--no-plots") {
