@@ -10,13 +10,17 @@ Usage:
   ibatm render CONFIG.yaml [--set KEY=VALUE]... [--stats FILE.json] [--threads N]
   ibatm compare A B [--json] [--error-map OUT.png]
   ibatm run EXPERIMENT.yaml [--set KEY=VALUE]... [--only PATTERN] [--jobs N] [--data-root DIR]
+            [--shard I/N | --shard slurm]
+  ibatm slurm EXPERIMENT.yaml [--tasks N] [--partition P] [--time T] [--cpus C] [--submit]
   ibatm measures
   ibatm --help | ibatm COMMAND --help
 
 Commands:
   render     render one config (SPEC §8) to HDR EXR and tone-mapped PNG
   compare    print image metrics (MSE, RMSE, max abs error, PSNR, SSIM, MS-SSIM, FLIP)
-  run        render an experiment's variants into results/<experiment>/ (resumable)
+  run        render an experiment's variants into results/<experiment>/ (resumable;
+             --shard: one share of them, for many processes or machines)
+  slurm      write (and submit) a Slurm job array over an experiment's shards
   measures   list the registered importance measures
 
 Exit codes:
