@@ -63,3 +63,16 @@ set_source_files_properties(unit/dense_sampler_test.cpp PROPERTIES COMPILE_OPTIO
 
 # Sweeps over many processes (experiments/cluster/): shard selection, locks, sharded runs.
 ibatm_test_suite(ibatm_cluster_tests slurm/unit unit)
+
+# A real one-node Slurm on 127.0.0.1 (tests/slurm/slurm_cluster.py), started in a temporary
+# folder and stopped by each test: a 4-task array against one process, and a killed task
+# resubmitted. Skipped, with the reason, where the daemons cannot start.
+if(IBATM_SYSTEM_PYTHON)
+  foreach(scenario array resubmit)
+    add_test(NAME slurm.${scenario}
+      COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.py ${scenario}
+              --ibatm $<TARGET_FILE:ibatm> --experiment ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep40.yaml)
+    set_tests_properties(slurm.${scenario} PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300
+                         RESOURCE_LOCK slurm_cluster)
+  endforeach()
+endif()

@@ -21,6 +21,9 @@ namespace fs = std::filesystem;
 constexpr const char* kJobVariables[] = {"SLURM_JOB_ID",        "SLURM_ARRAY_JOB_ID", "SLURM_ARRAY_TASK_ID",
                                          "SLURM_JOB_PARTITION", "SLURM_CLUSTER_NAME", "JOB_COMPLETION_INDEX"};
 
+/// The report's numbers; the rest (times, job ids) are text.
+const std::set<std::string> kCounts = {"pid", "assigned", "rendered", "copied", "skipped", "failed"};
+
 fs::path reportPath(const std::string& outDir, const std::string& shardText)
 {
     std::string name = shardText;
@@ -80,10 +83,9 @@ void writeShardListing(JsonWriter& json, const std::string& outDir, const std::v
             json.key("last_run").beginObject();
             for (const auto& kv : rep)
                 if (kv.second.IsScalar() && kv.first.Scalar() != "shard") {
-                    const std::string& v = kv.second.Scalar();
-                    const bool count = !v.empty() && v.size() < 10 && v.find_first_not_of("0123456789") == std::string::npos;
-                    if (count) json.field(kv.first.Scalar(), std::stoi(v));
-                    else json.field(kv.first.Scalar(), v);
+                    const std::string& k = kv.first.Scalar();
+                    if (kCounts.count(k)) json.field(k, kv.second.as<int>());
+                    else json.field(k, kv.second.Scalar());
                 }
             json.endObject();
         } catch (const YAML::Exception&) {

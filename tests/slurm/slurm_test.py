@@ -1,0 +1,168 @@
+#!/usr/bin/env python3
+"""`ibatm slurm` on a real one-node Slurm (tests/slurm/slurm_cluster.py).
+
+  array     a 4-task array over a 40-variant sweep, then its collect job: metrics.csv
+            equals a single process's in every column but times and hosts; provenance
+            lists the four shards.
+  resubmit  one task killed midway: the collect job never runs over a partial table;
+            the task resubmitted alone resumes (keeps what it had, renders the rest)
+            and its collect job completes the table, nothing lost or duplicated.
+
+Exit 77 (ctest's skip) with a message where the daemons cannot start.
+"""
+
+import argparse
+import csv
+import json
+import os
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from slurm_cluster import SKIP, ClusterUnavailable, SlurmCluster  # noqa: E402
+
+TASKS = 4
+# Columns that say when or where, not what: left out of the comparison.
+IGNORED = {"render_ms", "host", "shard"}
+
+
+def table(path):
+    with open(path, newline="") as f:
+        rows = list(csv.DictReader(f))
+    return [{k: v for k, v in r.items() if k not in IGNORED and not k.endswith("_ms")} for r in rows]
+
+
+def check(cond, what):
+    if not cond:
+        raise AssertionError(what)
+
+
+def single_process_table(ibatm, experiment, work, extra):
+    subprocess.run([ibatm, "run", experiment, "--out", os.path.join(work, "single"), "--no-plots"] + extra,
+                   check=True, capture_output=True)
+    name = os.path.splitext(os.path.basename(experiment))[0]
+    return table(os.path.join(work, "single", name, "metrics.csv"))
+
+
+def submit(cluster, ibatm, experiment, out, extra, array=None):
+    argv = [ibatm, "slurm", experiment, "--tasks", str(TASKS), "--out", out, "--no-plots", "--submit"] + extra
+    if array is not None:
+        argv += ["--array", array]
+    text = cluster.run(argv)
+    line = next(l for l in text.splitlines() if l.startswith("array job "))
+    words = line.replace(",", " ").split()
+    return words[2], words[words.index("collect") + 2]  # "array job A (tasks ...), collect job C (...)"
+
+
+def records_of(exp_dir):
+    """{variant: metrics.json} of every finished render."""
+    out = {}
+    for name in os.listdir(exp_dir):
+        rec = os.path.join(exp_dir, name, "metrics.json")
+        if os.path.isfile(rec):
+            with open(rec) as f:
+                out[name] = json.load(f)
+    return out
+
+
+def test_array(cluster, ibatm, experiment, work):
+    out = os.path.join(work, "cluster")
+    array_id, collect_id = submit(cluster, ibatm, experiment, out, [])
+    states = cluster.wait_done([array_id, collect_id])
+    check(all(s == "COMPLETED" for s in states.values()), f"jobs did not all complete: {states}")
+    exp_dir = os.path.join(out, "sweep40")
+    got, want = table(os.path.join(exp_dir, "metrics.csv")), single_process_table(ibatm, experiment, work, [])
+    check(len(want) == 40, f"the single run has {len(want)} rows, not 40")
+    check(got == want, "the array's metrics.csv differs from the single process's")
+    with open(os.path.join(exp_dir, "provenance.json")) as f:
+        prov = json.load(f)
+    check(prov["renders"]["rendered"] == 0 and prov["renders"]["skipped"] == 40,
+          f"the collect job rendered: {prov['renders']}")
+    shards = prov["shards"]
+    check(sorted(shards) == [f"{i}/{TASKS}" for i in range(TASKS)], f"provenance's shards: {sorted(shards)}")
+    check(sum(s["records"] for s in shards.values()) == 40, "the shards' records do not add up to 40")
+    check(all(s["last_run"].get("SLURM_ARRAY_JOB_ID") == array_id for s in shards.values()),
+          "a shard report lacks the array's job id")
+    # Balanced by cost: the sweep's renders cost the same, so 10 each (the reference aside).
+    counts = sorted(s["last_run"]["assigned"] for s in shards.values())
+    check(counts[0] >= 10 and counts[-1] <= 11, f"shares {counts}")
+    print(f"array {array_id} and collect {collect_id}: 40 rows equal to one process's; shards {counts}")
+
+
+def test_resubmit(cluster, ibatm, experiment, work):
+    # Heavier renders (a 0.1-voxel step), so that a task can be stopped midway.
+    extra = ["--set", "sampling.step=0.1"]
+    out = os.path.join(work, "cluster")
+    exp_dir = os.path.join(out, "sweep40")
+    victim = 1
+    array_id, collect_id = submit(cluster, ibatm, experiment, out, extra)
+    task = f"{array_id}_{victim}"
+    shard = f"{victim}/{TASKS}"
+
+    def victim_records():
+        n = 0
+        for name in os.listdir(exp_dir) if os.path.isdir(exp_dir) else []:
+            try:
+                with open(os.path.join(exp_dir, name, "metrics.json")) as f:
+                    n += json.load(f).get("shard") == shard
+            except (OSError, ValueError):
+                pass
+        return n
+
+    end = time.time() + 90
+    while victim_records() == 0:
+        check(time.time() < end, "the victim task wrote no record in 90 s")
+        check(cluster.job_states(array_id).get(task) in (None, "PENDING", "RUNNING"),
+              "the victim ended before a record was seen")
+        time.sleep(0.01)
+    cluster.run(["scancel", "--signal=KILL", "--full", task])
+    states = cluster.wait_done([array_id, collect_id])
+    before = victim_records()
+    check(states.get(task) in ("FAILED", "CANCELLED"), f"the killed task is {states.get(task)}")
+    check(states.get(collect_id) in ("NEVER", "CANCELLED"), f"the collect job ran after a failed task: {states}")
+    cluster.run(["scancel", collect_id])  # as a user would: it waits for a dependency that cannot be met
+    check(not os.path.exists(os.path.join(exp_dir, "metrics.csv")), "a table was written from a partial array")
+    check(not os.path.exists(os.path.join(exp_dir, "shards", f"{victim}-of-{TASKS}.json")),
+          "the killed shard wrote its report: it was not stopped midway")
+    print(f"task {task} killed after {before} of its records; collect job {states.get(collect_id)}")
+
+    again_id, collect2_id = submit(cluster, ibatm, experiment, out, extra, array=str(victim))
+    states = cluster.wait_done([again_id, collect2_id])
+    check(all(s == "COMPLETED" for s in states.values()), f"the resubmission did not complete: {states}")
+    with open(os.path.join(exp_dir, "shards", f"{victim}-of-{TASKS}.json")) as f:
+        rep = json.load(f)
+    check(rep["skipped"] >= before and rep["rendered"] >= 1,
+          f"the resubmitted task did not resume: {rep} after {before} records")
+    check(rep["skipped"] + rep["rendered"] + rep["copied"] == rep["assigned"], f"its counts do not add up: {rep}")
+    got = table(os.path.join(exp_dir, "metrics.csv"))
+    names = [r["name"] for r in got]
+    check(len(names) == 40 and len(set(names)) == 40, f"{len(names)} rows, {len(set(names))} names")
+    check(got == single_process_table(ibatm, experiment, work, extra), "the table differs from one process's")
+    check(len(records_of(exp_dir)) == 40, "not every variant has its record")
+    print(f"resubmitted as {again_id}: kept {rep['skipped']}, rendered {rep['rendered']}; collect {collect2_id}: 40 rows")
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("test", choices=["array", "resubmit"])
+    ap.add_argument("--ibatm", required=True)
+    ap.add_argument("--experiment", required=True)
+    a = ap.parse_args()
+    ibatm, experiment = os.path.abspath(a.ibatm), os.path.abspath(a.experiment)
+    work = tempfile.mkdtemp(prefix="ibatm_slurm_test_")
+    try:
+        with SlurmCluster() as cluster:
+            {"array": test_array, "resubmit": test_resubmit}[a.test](cluster, ibatm, experiment, work)
+    except ClusterUnavailable as e:
+        print(f"SKIP: a one-node Slurm cannot start here: {e}")
+        return SKIP
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
