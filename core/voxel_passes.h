@@ -11,6 +11,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+#include <vector>
 
 namespace ibatm {
 
@@ -34,5 +36,18 @@ double gradientMax(const RawGrid& grid, double lo, double hi);
 /// they are (the caller zeroes them).
 void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
                         const std::array<int64_t, 3>& strides, float* out);
+
+/// The range of s and the largest |∇s/G| over a box of voxels.
+struct CellRange {
+    float sMin = 0, sMax = 0, gMax = 0;
+};
+
+/// The ranges of MacroGrid's fine cells: along an axis of n voxels there are
+/// max(1, ⌈(n − 1)/cell⌉) cells, cell c spanning voxels [c·cell − 1, (c + 1)·cell + 1]
+/// ∩ [0, n − 1] (a one-voxel apron). s is the float value the render samples; with
+/// `gradientMax` (G), |∇s/G| is the float magnitude of the packed layout's components
+/// (packValueGradients), without it +∞. Cell (cx, cy, cz) is at cx + cells_x·(cy + cells_y·cz).
+std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std::optional<double> gradientMax,
+                                  int cell);
 
 }  // namespace ibatm
