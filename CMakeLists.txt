@@ -36,6 +36,9 @@ endforeach()
 find_package(yaml-cpp 0.7 CONFIG REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
+# XXH3 digests of volume files (core/checksum.cpp): Debian ships no CMake package for it.
+find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
+find_library(XXHASH_LIBRARY xxhash REQUIRED)
 
 # --- flags as interface targets --------------------------------------------------------
 add_library(ibatm_warnings INTERFACE)

@@ -6,7 +6,8 @@ add_library(ibatm::core ALIAS ibatm_core)
 target_include_directories(ibatm_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ibatm_core
   PUBLIC OpenVDB::openvdb TBB::tbb OpenImageIO::OpenImageIO yaml-cpp Eigen3::Eigen ibatm_options
-  PRIVATE ZLIB::ZLIB ${CMAKE_DL_LIBS} ibatm_warnings)
+  PRIVATE ZLIB::ZLIB ${XXHASH_LIBRARY} ${CMAKE_DL_LIBS} ibatm_warnings)
+target_include_directories(ibatm_core SYSTEM PUBLIC ${XXHASH_INCLUDE_DIR})
 
 # What a run-time measure plugin compiles against (core/plugin_api.h): the headers and
 # C++20, no library. The plugin's calls into ibatm bind to the symbols that the ibatm

@@ -2,9 +2,12 @@
 
 #include "core/errors.h"
 
+#include <xxhash.h>
+
 #include <cstdint>
 #include <cstdio>
-#include <fstream>
+#include <memory>
+#include <new>
 
 namespace ibatm {
 
@@ -38,18 +41,23 @@ std::string fnv1a64(const std::string& text)
 
 std::string checksumFiles(const std::vector<std::string>& files)
 {
-    uint64_t h = kOffset;
-    std::vector<char> buf(1 << 20);
+    // XXH3 runs at memory speed, so a volume's digest costs about what reading it does.
+    std::unique_ptr<XXH3_state_t, decltype(&XXH3_freeState)> state(XXH3_createState(), &XXH3_freeState);
+    if (!state || XXH3_64bits_reset(state.get()) != XXH_OK) throw std::bad_alloc();
+    std::vector<char> buf(size_t(4) << 20);
     for (const auto& f : files) {
-        std::ifstream in(f, std::ios::binary);
+        std::unique_ptr<std::FILE, decltype(&std::fclose)> in(std::fopen(f.c_str(), "rb"), &std::fclose);
         if (!in) throw IoError(f, "cannot open for reading");
-        while (in) {
-            in.read(buf.data(), std::streamsize(buf.size()));
-            mix(h, buf.data(), size_t(in.gcount()));
+        for (;;) {
+            const size_t n = std::fread(buf.data(), 1, buf.size(), in.get());
+            XXH3_64bits_update(state.get(), buf.data(), n);
+            if (n < buf.size()) break;
         }
-        if (in.bad()) throw IoError(f, "read failed");
+        if (std::ferror(in.get())) throw IoError(f, "read failed");
     }
-    return format(h);
+    char hex[32];
+    std::snprintf(hex, sizeof hex, "xxh3:%016llx", static_cast<unsigned long long>(XXH3_64bits_digest(state.get())));
+    return hex;
 }
 
 }  // namespace ibatm

@@ -1,7 +1,7 @@
 /// @file checksum.h
-/// @brief FNV-1a (64-bit) digests of texts and files, as "fnv1a64:<16 hex digits>":
-/// cheap, dependency-free, and enough to tell two inputs apart in provenance and result
-/// caches (not a cryptographic digest).
+/// @brief Digests that tell two inputs apart in provenance and result caches (not
+/// cryptographic): FNV-1a 64 of texts ("fnv1a64:<16 hex digits>") and XXH3 64 of files'
+/// bytes ("xxh3:<16 hex digits>"), which runs at memory speed on a volume.
 #pragma once
 
 #include <string>

@@ -7,7 +7,7 @@ packages=(
   build-essential cmake ninja-build pkg-config
   libopenvdb-dev libboost-iostreams-dev libtbb-dev
   libopenimageio-dev openimageio-tools
-  libyaml-cpp-dev libeigen3-dev zlib1g-dev
+  libyaml-cpp-dev libeigen3-dev zlib1g-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-skimage python3-matplotlib python3-openimageio
   fonts-dejavu-core   # montage captions: OpenImageIO's render_text needs a TrueType font

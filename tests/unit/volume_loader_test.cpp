@@ -1,4 +1,5 @@
 // Tests for loadVolume() (core/volume_loader.cpp): the `volume` map of SPEC §8.
+#include "core/checksum.h"
 #include "core/errors.h"
 #include "core/param_dict.h"
 #include "core/vdb_field.h"
@@ -7,6 +8,7 @@
 #include "tests/unit/volume_test_util.h"
 
 #include <gtest/gtest.h>
+#include <xxhash.h>
 #include <openvdb/io/File.h>
 
 namespace ibatm {
@@ -54,16 +56,25 @@ TEST_F(VolumeLoaderTest, RawFileWithAllKeys)
     EXPECT_EQ(st.dataMax, 400.0);
     EXPECT_EQ(st.voxels, 4u);
     EXPECT_TRUE(contains(st.source, "v.raw")) << st.source;
-    EXPECT_EQ(st.checksum.size(), std::string("fnv1a64:").size() + 16);
+    EXPECT_EQ(st.checksum.size(), std::string("xxh3:").size() + 16);
 }
 
-TEST_F(VolumeLoaderTest, ChecksumIsFnv1aOfTheFileBytes)
+TEST_F(VolumeLoaderTest, ChecksumIsXxh3OfTheFileBytes)
 {
     mDir.writeText("a.raw", "a");
-    // FNV-1a 64 of "a" is af63dc4c8601ec8c (the published test vector).
-    EXPECT_EQ(load("{path: a.raw, dims: [1, 1, 1], type: uint8}").stats().checksum, "fnv1a64:af63dc4c8601ec8c");
+    const std::string a = load("{path: a.raw, dims: [1, 1, 1], type: uint8}").stats().checksum;
+    char want[32];
+    std::snprintf(want, sizeof want, "xxh3:%016llx", static_cast<unsigned long long>(XXH3_64bits("a", 1)));
+    EXPECT_EQ(a, want);
     mDir.writeText("b.raw", "b");
-    EXPECT_NE(load("{path: b.raw, dims: [1, 1, 1], type: uint8}").stats().checksum, "fnv1a64:af63dc4c8601ec8c");
+    EXPECT_NE(load("{path: b.raw, dims: [1, 1, 1], type: uint8}").stats().checksum, a);
+    // Files are hashed one after another, across the reader's 4 MiB chunks.
+    std::string big(9u << 20, 'x');
+    for (size_t i = 0; i < big.size(); i += 4097) big[i] = char(i % 251);
+    mDir.writeText("big1", big.substr(0, 5u << 20));
+    mDir.writeText("big2", big.substr(5u << 20));
+    std::snprintf(want, sizeof want, "xxh3:%016llx", static_cast<unsigned long long>(XXH3_64bits(big.data(), big.size())));
+    EXPECT_EQ(checksumFiles({mDir.file("big1"), mDir.file("big2")}), want);
 }
 
 TEST_F(VolumeLoaderTest, RawNeedsDimsAndType)
