@@ -40,11 +40,15 @@ def check(cond, what):
         raise AssertionError(what)
 
 
+def experiment_name(experiment):
+    with open(experiment) as f:
+        return next(l.split(":", 1)[1].strip() for l in f if l.startswith("experiment:"))
+
+
 def single_process_table(ibatm, experiment, work, extra):
     subprocess.run([ibatm, "run", experiment, "--out", os.path.join(work, "single"), "--no-plots"] + extra,
                    check=True, capture_output=True)
-    name = os.path.splitext(os.path.basename(experiment))[0]
-    return table(os.path.join(work, "single", name, "metrics.csv"))
+    return table(os.path.join(work, "single", experiment_name(experiment), "metrics.csv"))
 
 
 def submit(cluster, ibatm, experiment, out, extra, array=None):
@@ -68,35 +72,41 @@ def records_of(exp_dir):
     return out
 
 
-def test_array(cluster, ibatm, experiment, work):
+def test_array(cluster, ibatm, experiment, work, extra):
     out = os.path.join(work, "cluster")
-    array_id, collect_id = submit(cluster, ibatm, experiment, out, [])
-    states = cluster.wait_done([array_id, collect_id])
+    t0 = time.time()
+    array_id, collect_id = submit(cluster, ibatm, experiment, out, extra)
+    states = cluster.wait_done([array_id, collect_id], seconds=600)
+    t_array = time.time() - t0
     check(all(s == "COMPLETED" for s in states.values()), f"jobs did not all complete: {states}")
-    exp_dir = os.path.join(out, "sweep40")
-    got, want = table(os.path.join(exp_dir, "metrics.csv")), single_process_table(ibatm, experiment, work, [])
-    check(len(want) == 40, f"the single run has {len(want)} rows, not 40")
+    exp_dir = os.path.join(out, experiment_name(experiment))
+    t0 = time.time()
+    got, want = table(os.path.join(exp_dir, "metrics.csv")), single_process_table(ibatm, experiment, work, extra)
+    t_single = time.time() - t0
+    rows = len(want)
+    check(rows == 40 or not experiment.endswith("sweep40.yaml"), f"the single run has {rows} rows, not 40")
     check(got == want, "the array's metrics.csv differs from the single process's")
     with open(os.path.join(exp_dir, "provenance.json")) as f:
         prov = json.load(f)
-    check(prov["renders"]["rendered"] == 0 and prov["renders"]["skipped"] == 40,
+    check(prov["renders"]["rendered"] == 0 and prov["renders"]["skipped"] == rows,
           f"the collect job rendered: {prov['renders']}")
     shards = prov["shards"]
     check(sorted(shards) == [f"{i}/{TASKS}" for i in range(TASKS)], f"provenance's shards: {sorted(shards)}")
-    check(sum(s["records"] for s in shards.values()) == 40, "the shards' records do not add up to 40")
+    check(sum(s["records"] for s in shards.values()) == rows, f"the shards' records do not add up to {rows}")
     check(all(s["last_run"].get("SLURM_ARRAY_JOB_ID") == array_id for s in shards.values()),
           "a shard report lacks the array's job id")
-    # Balanced by cost: the sweep's renders cost the same, so 10 each (the reference aside).
+    # Balanced by cost: the sweep's renders cost the same, so a quarter each (+ the reference).
     counts = sorted(s["last_run"]["assigned"] for s in shards.values())
-    check(counts[0] >= 10 and counts[-1] <= 11, f"shares {counts}")
-    print(f"array {array_id} and collect {collect_id}: 40 rows equal to one process's; shards {counts}")
+    check(counts[0] >= rows // TASKS and counts[-1] <= -(-rows // TASKS) + 1, f"shares {counts}")
+    print(f"array {array_id} and collect {collect_id}: {rows} rows equal to one process's in every column "
+          f"but times; shards assigned {counts}; array + collect {t_array:.1f} s, one process {t_single:.1f} s")
 
 
-def test_resubmit(cluster, ibatm, experiment, work):
+def test_resubmit(cluster, ibatm, experiment, work, extra):
     # Heavier renders (a 0.1-voxel step), so that a task can be stopped midway.
-    extra = ["--set", "sampling.step=0.1"]
+    extra = extra + ["--set", "sampling.step=0.1"]
     out = os.path.join(work, "cluster")
-    exp_dir = os.path.join(out, "sweep40")
+    exp_dir = os.path.join(out, experiment_name(experiment))
     victim = 1
     array_id, collect_id = submit(cluster, ibatm, experiment, out, extra)
     task = f"{array_id}_{victim}"
@@ -137,12 +147,13 @@ def test_resubmit(cluster, ibatm, experiment, work):
     check(rep["skipped"] >= before and rep["rendered"] >= 1,
           f"the resubmitted task did not resume: {rep} after {before} records")
     check(rep["skipped"] + rep["rendered"] + rep["copied"] == rep["assigned"], f"its counts do not add up: {rep}")
-    got = table(os.path.join(exp_dir, "metrics.csv"))
+    got, want = table(os.path.join(exp_dir, "metrics.csv")), single_process_table(ibatm, experiment, work, extra)
     names = [r["name"] for r in got]
-    check(len(names) == 40 and len(set(names)) == 40, f"{len(names)} rows, {len(set(names))} names")
-    check(got == single_process_table(ibatm, experiment, work, extra), "the table differs from one process's")
-    check(len(records_of(exp_dir)) == 40, "not every variant has its record")
-    print(f"resubmitted as {again_id}: kept {rep['skipped']}, rendered {rep['rendered']}; collect {collect2_id}: 40 rows")
+    check(len(names) == len(want) and len(set(names)) == len(want), f"{len(names)} rows, {len(set(names))} names")
+    check(got == want, "the table differs from one process's")
+    check(len(records_of(exp_dir)) == len(want), "not every variant has its record")
+    print(f"resubmitted as {again_id}: kept {rep['skipped']}, rendered {rep['rendered']}; "
+          f"collect {collect2_id}: {len(want)} rows, as one process's")
 
 
 def main():
@@ -150,12 +161,14 @@ def main():
     ap.add_argument("test", choices=["array", "resubmit"])
     ap.add_argument("--ibatm", required=True)
     ap.add_argument("--experiment", required=True)
+    ap.add_argument("--data-root", help="for experiments with data: volumes")
     a = ap.parse_args()
+    extra = ["--data-root", os.path.abspath(a.data_root)] if a.data_root else []
     ibatm, experiment = os.path.abspath(a.ibatm), os.path.abspath(a.experiment)
     work = tempfile.mkdtemp(prefix="ibatm_slurm_test_")
     try:
         with SlurmCluster() as cluster:
-            {"array": test_array, "resubmit": test_resubmit}[a.test](cluster, ibatm, experiment, work)
+            {"array": test_array, "resubmit": test_resubmit}[a.test](cluster, ibatm, experiment, work, extra)
     except ClusterUnavailable as e:
         print(f"SKIP: a one-node Slurm cannot start here: {e}")
         return SKIP
