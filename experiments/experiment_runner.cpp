@@ -8,8 +8,9 @@
 #include "experiments/bound_measures.h"
 #include "experiments/cluster/cores.h"
 #include "experiments/cluster/render_cost.h"
-#include "experiments/cluster/run_lock.h"
+#include "experiments/cluster/experiment_lock.h"
 #include "experiments/cluster/shard_report.h"
+#include "experiments/cluster/walk_groups.h"
 #include "experiments/experiment.h"
 #include "experiments/json_writer.h"
 #include "experiments/montage.h"
@@ -469,11 +470,15 @@ void removeStaleTemporaries(const std::string& dir)
 std::vector<bool> shardSelection(const std::vector<Prepared>& prepared, const std::map<std::string, size_t>& byName,
                                  const std::vector<bool>& selected, const ShardSpec& shard)
 {
+    std::vector<WalkCandidate> walks;
+    for (const Prepared& p : prepared) walks.push_back({&p.volumeKey, &p.settings});
+    const std::vector<size_t> walk = walkGroups(walks);
     std::vector<ShardRender> renders;
     for (size_t i = 0; i < prepared.size(); ++i) {
         const Prepared& p = prepared[i];
         const std::string& ref = p.spec->reference;
-        renders.push_back({{p.spec->name, plannedRenderCost(p.settings, p.volumeNode), p.hash, ""},
+        renders.push_back({{p.spec->name, plannedRenderCost(p.settings, p.volumeNode), p.hash,
+                            "walk " + std::to_string(walk[i])},
                            ref.empty() ? -1 : int(byName.at(ref)), bool(selected[i])});
     }
     return selectShard(renders, shard);
@@ -568,7 +573,7 @@ RunSummary runExperiment(const RunOptions& options)
     if (options.shard) selected = shardSelection(prepared, byName, selected, *options.shard);
 
     fs::create_directories(summary.outDir);
-    const RunLock runLock(summary.outDir, options.shard);
+    const ExperimentLock runLock(summary.outDir, options.shard);
     if (!options.shard) removeStaleTemporaries(summary.outDir);  // a shard's peers may be writing theirs
 
     std::vector<Record> records(prepared.size());

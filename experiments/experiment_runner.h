@@ -23,7 +23,7 @@
 /// - renders with the same hash are done once and copied (e.g. every weight-0 point of a
 ///   sweep is the same DVR image);
 /// - a lock file stops a second run of the same experiment from writing at the same time
-///   (experiments/cluster/run_lock.h: the shards of one experiment run together).
+///   (experiments/cluster/experiment_lock.h: the shards of one experiment run together).
 ///
 /// `--shard I/N` (experiments/cluster/shard.h) renders only the shard's share and writes
 /// only its records and shards/I-of-N.json; a plain run afterwards collects the tables.

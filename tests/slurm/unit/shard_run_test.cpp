@@ -3,7 +3,7 @@
 // the locks let shards run together while the same shard twice, or a plain run during
 // shards, refuses.
 #include "core/errors.h"
-#include "experiments/cluster/run_lock.h"
+#include "experiments/cluster/experiment_lock.h"
 #include "experiments/cluster/shard_report.h"
 #include "experiments/experiment_runner.h"
 
@@ -155,27 +155,27 @@ TEST_F(ShardRun, AResumedShardRendersOnlyWhatItLacks)
     EXPECT_TRUE(fs::exists(mDir / "sharded" / "shards" / victim / "metrics.json"));
 }
 
-TEST(RunLock, ShardsRunTogetherButNotTwiceAndNotBesideAPlainRun)
+TEST(ExperimentLock, ShardsRunTogetherButNotTwiceAndNotBesideAPlainRun)
 {
     const fs::path dir = fs::temp_directory_path() / ("ibatm_lock_test_" + std::to_string(::getpid()));
     fs::create_directories(dir);
     {
-        const RunLock a(dir.string(), ShardSpec{0, 4});
-        const RunLock b(dir.string(), ShardSpec{1, 4});
-        EXPECT_THROW(RunLock(dir.string(), ShardSpec{1, 4}), IoError);
+        const ExperimentLock a(dir.string(), ShardSpec{0, 4});
+        const ExperimentLock b(dir.string(), ShardSpec{1, 4});
+        EXPECT_THROW(ExperimentLock(dir.string(), ShardSpec{1, 4}), IoError);
         try {
-            const RunLock plain(dir.string(), std::nullopt);
+            const ExperimentLock plain(dir.string(), std::nullopt);
             FAIL() << "a plain run beside shards";
         } catch (const IoError& e) {
             EXPECT_NE(std::string(e.what()).find("shards 0/4, 1/4"), std::string::npos) << e.what();
         }
     }
     {
-        const RunLock plain(dir.string(), std::nullopt);
-        EXPECT_THROW(RunLock(dir.string(), ShardSpec{0, 4}), IoError);
-        EXPECT_THROW(RunLock(dir.string(), std::nullopt), IoError);
+        const ExperimentLock plain(dir.string(), std::nullopt);
+        EXPECT_THROW(ExperimentLock(dir.string(), ShardSpec{0, 4}), IoError);
+        EXPECT_THROW(ExperimentLock(dir.string(), std::nullopt), IoError);
     }
-    const RunLock again(dir.string(), ShardSpec{1, 4});  // all released
+    const ExperimentLock again(dir.string(), ShardSpec{1, 4});  // all released
     fs::remove_all(dir);
 }
 

@@ -4,6 +4,7 @@
 #include "core/errors.h"
 #include "experiments/cluster/render_cost.h"
 #include "experiments/cluster/shard.h"
+#include "experiments/cluster/walk_groups.h"
 
 #include <gtest/gtest.h>
 
@@ -202,6 +203,26 @@ TEST(PlannedRenderCost, IsPixelsTimesSamplesPerRay)
     s.camera.axis = 2;
     EXPECT_EQ(plannedRenderCost(s, YAML::Load("{path: a.raw, dims: [10, 20, 30]}")), 10 * 20 * 30);
     EXPECT_EQ(plannedRenderCost(s, YAML::Load("{path: a.nhdr}")), 256 * 256 * 256);
+}
+
+TEST(WalkGroups, RendersOfOneVolumeThatShareAWalkGoTogether)
+{
+    // A stand-in rule (same mode) for sharesWalk, which decides what batches exist.
+    const auto sameMode = [](const RenderSettings& a, const RenderSettings& b) {
+        return a.compositing.mode == b.compositing.mode;
+    };
+    const std::string head = "head", knee = "knee";
+    std::vector<RenderSettings> s(6);
+    const Mode modes[] = {Mode::Ibatm, Mode::Mip, Mode::Ibatm, Mode::Ibatm, Mode::Mip, Mode::Dvr};
+    const std::string* volumes[] = {&head, &head, &head, &knee, &head, &knee};
+    std::vector<WalkCandidate> c;
+    for (size_t i = 0; i < s.size(); ++i) {
+        s[i].compositing.mode = modes[i];
+        c.push_back({volumes[i], &s[i]});
+    }
+    EXPECT_EQ(walkGroups(c, sameMode), (std::vector<size_t>{0, 1, 0, 3, 1, 5}));
+    EXPECT_EQ(walkGroups(c, [](const RenderSettings&, const RenderSettings&) { return false; }),
+              (std::vector<size_t>{0, 1, 2, 3, 4, 5}));
 }
 
 }  // namespace

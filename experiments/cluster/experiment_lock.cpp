@@ -1,4 +1,4 @@
-#include "experiments/cluster/run_lock.h"
+#include "experiments/cluster/experiment_lock.h"
 
 #include "core/errors.h"
 
@@ -46,7 +46,7 @@ std::set<std::string> runningShards(const fs::path& dir)
 
 }  // namespace
 
-RunLock::RunLock(const std::string& dir, const std::optional<ShardSpec>& shard)
+ExperimentLock::ExperimentLock(const std::string& dir, const std::optional<ShardSpec>& shard)
 {
     const fs::path d(dir);
     if (shard) {
@@ -70,7 +70,7 @@ RunLock::RunLock(const std::string& dir, const std::optional<ShardSpec>& shard)
                                     : "shards " + list + " of this experiment are running; collect after they end");
 }
 
-RunLock::~RunLock()
+ExperimentLock::~ExperimentLock()
 {
     if (mShared >= 0) ::close(mShared);
     if (mShard >= 0) ::close(mShard);

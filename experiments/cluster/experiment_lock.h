@@ -1,4 +1,4 @@
-/// @file run_lock.h
+/// @file experiment_lock.h
 /// @brief Which runs of one experiment folder may write at the same time.
 ///
 /// - A plain `ibatm run` holds results/<experiment>/.lock exclusively: it rewrites
@@ -19,13 +19,13 @@
 
 namespace ibatm {
 
-class RunLock {
+class ExperimentLock {
 public:
     /// @throw IoError naming the folder and what holds it.
-    RunLock(const std::string& dir, const std::optional<ShardSpec>& shard);
-    ~RunLock();
-    RunLock(const RunLock&) = delete;
-    RunLock& operator=(const RunLock&) = delete;
+    ExperimentLock(const std::string& dir, const std::optional<ShardSpec>& shard);
+    ~ExperimentLock();
+    ExperimentLock(const ExperimentLock&) = delete;
+    ExperimentLock& operator=(const ExperimentLock&) = delete;
 
 private:
     int mShared = -1, mShard = -1;
