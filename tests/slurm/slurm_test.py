@@ -4,7 +4,8 @@
   array     a 4-task array over a 40-variant sweep, then its collect job: metrics.csv
             equals a single process's in every column but times and hosts; provenance
             lists the four shards.
-  resubmit  one task killed midway: the collect job never runs over a partial table;
+  resubmit  one task killed midway (SIGKILL to its process after 3 records): the collect
+            job never runs over a partial table;
             the task resubmitted alone resumes (keeps what it had, renders the rest)
             and its collect job completes the table, nothing lost or duplicated.
 
@@ -16,6 +17,7 @@ import csv
 import json
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -122,16 +124,35 @@ def test_resubmit(cluster, ibatm, experiment, work, extra):
                 pass
         return n
 
+    def victim_pid():
+        """The process holding the victim shard's lock (experiments/cluster/experiment_lock.h)."""
+        lock = os.path.join(exp_dir, f".lock.shard-{victim}-of-{TASKS}")
+        for pid in filter(str.isdigit, os.listdir("/proc")):
+            try:
+                if any(os.readlink(f"/proc/{pid}/fd/{fd}") == lock for fd in os.listdir(f"/proc/{pid}/fd")):
+                    return int(pid)
+            except OSError:
+                pass
+        return None
+
+    # Kill the task's process itself (as a node failure or the OOM killer would) the
+    # moment its third record lands (the reference, then its own variants): scancel's
+    # round trip could let it finish first.
     end = time.time() + 90
-    while victim_records() == 0:
-        check(time.time() < end, "the victim task wrote no record in 90 s")
+    pid = None
+    while pid is None:
+        check(time.time() < end, "the victim task did not start in 90 s")
         check(cluster.job_states(array_id).get(task) in (None, "PENDING", "RUNNING"),
-              "the victim ended before a record was seen")
-        time.sleep(0.01)
-    cluster.run(["scancel", "--signal=KILL", "--full", task])
+              "the victim ended before it was seen running")
+        pid = victim_pid()
+        time.sleep(0.05)
+    while victim_records() < 3:
+        check(time.time() < end, "the victim task wrote no record in 90 s")
+        time.sleep(0.002)
+    os.kill(pid, signal.SIGKILL)
     states = cluster.wait_done([array_id, collect_id])
     before = victim_records()
-    check(states.get(task) in ("FAILED", "CANCELLED"), f"the killed task is {states.get(task)}")
+    check(states.get(task) == "FAILED", f"the killed task is {states.get(task)}")
     check(states.get(collect_id) in ("NEVER", "CANCELLED"), f"the collect job ran after a failed task: {states}")
     cluster.run(["scancel", collect_id])  # as a user would: it waits for a dependency that cannot be met
     check(not os.path.exists(os.path.join(exp_dir, "metrics.csv")), "a table was written from a partial array")
