@@ -151,6 +151,9 @@ int runSlurmCommand(const Args& args)
     std::cout << "array job " << arrayId << " (tasks " << (array.empty() ? "0-" + std::to_string(o.tasks - 1) : array)
               << "), collect job " << collectId << " (after the array succeeds)\n"
               << "logs: " << (dir / "logs").string() << "\n";
+    if (!array.empty())
+        std::cout << "note: a collect job of an earlier submission whose tasks failed waits for a dependency "
+                     "that can no longer be met: scancel it\n";
     return kExitOk;
 }
 

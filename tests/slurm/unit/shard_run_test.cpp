@@ -155,6 +155,18 @@ TEST_F(ShardRun, AResumedShardRendersOnlyWhatItLacks)
     EXPECT_TRUE(fs::exists(mDir / "sharded" / "shards" / victim / "metrics.json"));
 }
 
+TEST_F(ShardRun, AShardLeavesThePeersTemporariesAndThePlainRunClearsThem)
+{
+    run("sharded", ShardSpec{0, 2});
+    // A peer's half-written image (another shard, another host) in a shared reference.
+    const fs::path tmp = mDir / "sharded" / "shards" / "atm+max_intensity=0,step=0.5" / ".out.png.tmp.999999";
+    std::ofstream(tmp) << "partial";
+    run("sharded", ShardSpec{1, 2});
+    EXPECT_TRUE(fs::exists(tmp)) << "a shard removed a temporary another shard may be writing";
+    run("sharded", std::nullopt);
+    EXPECT_FALSE(fs::exists(tmp)) << "the plain run holds the experiment alone: stale temporaries go";
+}
+
 TEST(ExperimentLock, ShardsRunTogetherButNotTwiceAndNotBesideAPlainRun)
 {
     const fs::path dir = fs::temp_directory_path() / ("ibatm_lock_test_" + std::to_string(::getpid()));
