@@ -29,5 +29,7 @@ target_compile_options(ibatm_plugin_api INTERFACE -fopenmp-simd -ffp-contract=of
 # alignment; metrics must give the same bits on every run (STYLE.md §9).
 # The same holds for the render kernel, whose invariants (all weights 0 = the dvr bits,
 # MIDA at γ = −1 = dvr) compare different code paths bit for bit.
+# The voxel passes must give the bits of SPEC §2's per-voxel formula whichever of their
+# loops the vectoriser takes, and their intrinsics never contract.
 set_source_files_properties(flip.cpp image_filter.cpp image_metrics.cpp ssim.cpp renderer.cpp
-  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  voxel_passes.cpp cell_ranges.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -23,6 +23,11 @@ struct ValueRange {
 };
 ValueRange scanValueRange(const RawGrid& grid);
 
+/// The range of s and the largest |∇s/G| over a box of voxels.
+struct CellRange {
+    float sMin = 0, sMax = 0, gMax = 0;
+};
+
 /// s = float(normaliseValue(v, lo, hi)) for every voxel, x fastest, into out[voxelCount()].
 void normaliseValues(const RawGrid& grid, double lo, double hi, float* out);
 
@@ -33,14 +38,11 @@ double gradientMax(const RawGrid& grid, double lo, double hi);
 /// Writes the packed records {s, ∇s/G} (4 floats; components 0 when G = 0) of voxel
 /// (i, j, k) at record i + j·strides[1] + k·strides[2] of `out`, with the same bits as
 /// float(double(float(∇s)) / G-scaled); the records between rows and slabs are left as
-/// they are (the caller zeroes them).
+/// they are (the caller zeroes them). With `cells`, the same pass also gives what
+/// cellRanges(grid, lo, hi, gMax, cell) would.
 void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
-                        const std::array<int64_t, 3>& strides, float* out);
-
-/// The range of s and the largest |∇s/G| over a box of voxels.
-struct CellRange {
-    float sMin = 0, sMax = 0, gMax = 0;
-};
+                        const std::array<int64_t, 3>& strides, float* out, std::vector<CellRange>* cells = nullptr,
+                        int cell = 8);
 
 /// The ranges of MacroGrid's fine cells: along an axis of n voxels there are
 /// max(1, ⌈(n − 1)/cell⌉) cells, cell c spanning voxels [c·cell − 1, (c + 1)·cell + 1]

@@ -166,9 +166,17 @@ void checkCellRanges(uint32_t seed, bool gradients)
     const double gMax = gradientMax(g, range.min, range.max);
     const auto strides = packedStridesFor(dims);
     std::vector<float> packed(4 * size_t(strides[2] * (dims[2] - 1) + strides[1] * (dims[1] - 1) + dims[0] + 1));
-    packValueGradients(g, range.min, range.max, gMax, strides, packed.data());
+    std::vector<CellRange> fromPack;
+    packValueGradients(g, range.min, range.max, gMax, strides, packed.data(), &fromPack);
     const int cell = 8;
     const auto ranges = cellRanges(g, range.min, range.max, gradients ? std::optional<double>(gMax) : std::nullopt, cell);
+    ASSERT_EQ(fromPack.size(), ranges.size());
+    if (gradients)  // the packing pass gives the cells of the layout it writes
+        for (size_t c = 0; c < ranges.size(); ++c) {
+            ASSERT_EQ(fromPack[c].sMin, ranges[c].sMin);
+            ASSERT_EQ(fromPack[c].sMax, ranges[c].sMax);
+            ASSERT_EQ(fromPack[c].gMax, ranges[c].gMax);
+        }
     int64_t n[3];
     for (int a = 0; a < 3; ++a) n[a] = std::max<int64_t>(1, (dims[size_t(a)] - 1 + cell - 1) / cell);
     ASSERT_EQ(ranges.size(), size_t(n[0] * n[1] * n[2]));

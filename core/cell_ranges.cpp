@@ -1,0 +1,132 @@
+/// @file cell_ranges.cpp
+/// @brief MacroGrid's fine cells from the native voxels (core/voxel_passes.h, cellRanges).
+///
+/// Rows are reduced over each cell's x span as they come, into the cell columns of their
+/// slab; then each cell gathers the slabs of its z span. So every voxel is read once,
+/// where visiting every cell with its apron reads it about twice.
+#include "core/voxel_passes.h"
+#include "core/voxel_rows.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+namespace ibatm {
+
+using namespace voxel_rows;
+
+namespace {
+
+int64_t cellCount(int64_t n, int cell) { return std::max<int64_t>(1, (n - 1 + cell - 1) / cell); }
+
+/// The cells along an axis whose span holds index i, [first, last]: cell c spans
+/// [c·cell − 1, c·cell + cell + 1], so (i − cell − 1)/cell ≤ c ≤ (i + 1)/cell.
+std::pair<int64_t, int64_t> cellsHolding(int64_t i, int cell, int64_t cells)
+{
+    const int64_t first = i - cell - 1 <= 0 ? 0 : (i - 2) / cell;
+    return {first, std::min<int64_t>(cells - 1, (i + 1) / cell)};
+}
+
+void merge(CellRange& a, const CellRange& b)
+{
+    a.sMin = std::min(a.sMin, b.sMin);
+    a.sMax = std::max(a.sMax, b.sMax);
+    a.gMax = std::max(a.gMax, b.gMax);
+}
+
+CellRange emptyCell()
+{
+    constexpr float kInf = std::numeric_limits<float>::infinity();
+    return {kInf, -kInf, 0.0f};
+}
+
+}  // namespace
+
+namespace voxel_rows {
+
+CellRangeRows::CellRangeRows(const std::array<int64_t, 3>& dims, int cell)
+    : mDims(dims), mCell(cell)
+{
+    for (int a = 0; a < 3; ++a) mCells[size_t(a)] = cellCount(dims[size_t(a)], cell);
+    mPerSlab.assign(size_t(mCells[0] * mCells[1] * dims[2]), emptyCell());
+}
+
+void CellRangeRows::addRow(int64_t j, int64_t k, const float* s, const float* g)
+{
+    const int64_t cx = mCells[0];
+    const auto [y0, y1] = cellsHolding(j, mCell, mCells[1]);
+    CellRange* slab = mPerSlab.data() + size_t(k * cx * mCells[1]);
+    for (int64_t c = 0; c < cx; ++c) {
+        CellRange r = emptyCell();
+        const size_t a = size_t(std::max<int64_t>(0, c * mCell - 1));
+        const size_t b = size_t(std::min<int64_t>(mDims[0] - 1, (c + 1) * mCell + 1));
+        for (size_t i = a; i <= b; ++i) {
+            r.sMin = std::min(r.sMin, s[i]);
+            r.sMax = std::max(r.sMax, s[i]);
+            r.gMax = std::max(r.gMax, g[i]);
+        }
+        for (int64_t y = y0; y <= y1; ++y) merge(slab[size_t(c + cx * y)], r);
+    }
+}
+
+std::vector<CellRange> CellRangeRows::finish() const
+{
+    const size_t column = size_t(mCells[0] * mCells[1]);
+    std::vector<CellRange> out(column * size_t(mCells[2]), emptyCell());
+    tbb::parallel_for(int64_t(0), mCells[2], [&](int64_t c) {
+        const int64_t k0 = std::max<int64_t>(0, c * mCell - 1), k1 = std::min<int64_t>(mDims[2] - 1, (c + 1) * mCell + 1);
+        CellRange* cells = out.data() + size_t(c) * column;
+        for (int64_t k = k0; k <= k1; ++k) {
+            const CellRange* slab = mPerSlab.data() + size_t(k) * column;
+            for (size_t i = 0; i < column; ++i) merge(cells[i], slab[i]);
+        }
+    });
+    return out;
+}
+
+}  // namespace voxel_rows
+
+std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std::optional<double> gradientMax,
+                                  int cell)
+{
+    const auto d = grid.dims;
+    const size_t nx = size_t(d[0]);
+    CellRangeRows rows(d, cell);
+    const double inv = gradientMax && *gradientMax > 0 ? 1.0 / *gradientMax : 0.0;
+    dispatchType(grid.type, [&](auto tag) {
+        using T = decltype(tag);
+        const T* v = typedData<T>(grid);
+        tbb::parallel_for(tbb::blocked_range<int64_t>(0, d[2], slabGrain(grid)), [&](const tbb::blocked_range<int64_t>& r) {
+            std::vector<float> s(nx), g(nx, std::numeric_limits<float>::infinity());
+            if (!gradientMax) {
+                std::vector<double> row(nx);
+                for (int64_t k = r.begin(); k < r.end(); ++k)
+                    for (int64_t j = 0; j < d[1]; ++j) {
+                        normaliseRun(v + size_t(j + d[1] * k) * nx, nx, lo, hi, row.data());
+                        for (size_t i = 0; i < nx; ++i) s[i] = float(row[i]);
+                        rows.addRow(j, k, s.data(), g.data());
+                    }
+                return;
+            }
+            gradientRows<T>(grid, lo, hi, r.begin(), r.end(),
+                            [&](int64_t j, int64_t k, const double* sd, const double* x, const double* y, const double* z) {
+#pragma omp simd
+                                for (size_t i = 0; i < nx; ++i) {
+                                    // The packed layout's components, and the magnitude the skipping bounds use.
+                                    const float fx = float(double(float(x[i])) * inv);
+                                    const float fy = float(double(float(y[i])) * inv);
+                                    const float fz = float(double(float(z[i])) * inv);
+                                    s[i] = float(sd[i]);
+                                    g[i] = std::sqrt(fx * fx + fy * fy + fz * fz);
+                                }
+                                rows.addRow(j, k, s.data(), g.data());
+                            });
+        });
+    });
+    return rows.finish();
+}
+
+}  // namespace ibatm

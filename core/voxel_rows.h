@@ -1,0 +1,188 @@
+/// @file voxel_rows.h
+/// @brief The row machinery of the voxel passes (core/voxel_passes.cpp, cell_ranges.cpp):
+/// normalisation and numpy.gradient of whole rows of voxels, in loops the compiler
+/// vectorises, with SPEC §2's arithmetic in double in its order (so the results are bit
+/// for bit those of the per-voxel formula). Internal to core.
+#pragma once
+
+#include "core/raw_grid.h"
+#include "core/voxel_passes.h"
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+#include <vector>
+
+namespace ibatm::voxel_rows {
+
+/// Calls f(T{}) with the grid's voxel type.
+template <class F>
+void dispatchType(VoxelType t, F&& f)
+{
+    switch (t) {
+    case VoxelType::UInt8: f(uint8_t{}); break;
+    case VoxelType::UInt16: f(uint16_t{}); break;
+    case VoxelType::Int16: f(int16_t{}); break;
+    case VoxelType::Float32: f(float{}); break;
+    case VoxelType::Float64: f(double{}); break;
+    }
+}
+
+template <class T>
+const T* typedData(const RawGrid& g)
+{
+    return reinterpret_cast<const T*>(g.data.data());
+}
+
+/// Voxels per task of the element-wise passes: large enough to amortise a task, small
+/// enough to balance two threads on small volumes.
+inline constexpr size_t kChunk = size_t(1) << 18;
+
+/// normaliseValue() of n voxels, in a form the compiler vectorises: the comparisons
+/// leave NaN as it is, NaN is then replaced by 0, and ±Inf are set last (they give 1
+/// and 0 even where the window is empty or hi − lo overflows).
+template <class T>
+void normaliseRun(const T* v, size_t n, double lo, double hi, double* out)
+{
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    const bool empty = !(hi > lo);
+    const double range = hi - lo;
+#pragma omp simd
+    for (size_t i = 0; i < n; ++i) {
+        const double x = double(v[i]);
+        double s = empty ? 0.0 : (x - lo) / range;
+        s = s < 0.0 ? 0.0 : s;
+        s = s > 1.0 ? 1.0 : s;
+        s = s == s ? s : 0.0;
+        if constexpr (!std::is_integral_v<T>) {
+            s = x == kInf ? 1.0 : s;
+            s = x == -kInf ? 0.0 : s;
+        }
+        out[i] = s;
+    }
+}
+
+/// x / d, where d is a power of two: the multiplication by its reciprocal is exact.
+struct Divisor {
+    double d = 1, inv = 1;
+    bool exact = true;
+    explicit Divisor(double divisor) : d(divisor), inv(1.0 / divisor)
+    {
+        int e = 0;
+        exact = std::frexp(divisor, &e) == 0.5;
+    }
+};
+
+/// One axis of numpy.gradient(edge_order=1) between two rows: out = (a − b) / d.
+template <bool Exact>
+inline void differenceRows(const double* a, const double* b, size_t n, const Divisor& d, double* out)
+{
+#pragma omp simd
+    for (size_t i = 0; i < n; ++i) out[i] = Exact ? (a[i] - b[i]) * d.inv : (a[i] - b[i]) / d.d;
+}
+
+inline void differenceRows(const double* a, const double* b, size_t n, const Divisor& d, double* out)
+{
+    if (d.exact)
+        differenceRows<true>(a, b, n, d, out);
+    else
+        differenceRows<false>(a, b, n, d, out);
+}
+
+/// ∇s along x of one row of n voxels (central inside, one-sided at the ends).
+inline void gradientX(const double* c, size_t n, const Divisor& one, const Divisor& two, double* out)
+{
+    if (n == 1) {
+        out[0] = 0.0;
+        return;
+    }
+    out[0] = one.exact ? (c[1] - c[0]) * one.inv : (c[1] - c[0]) / one.d;
+    if (n > 2) differenceRows(c + 2, c, n - 2, two, out + 1);
+    out[n - 1] = one.exact ? (c[n - 1] - c[n - 2]) * one.inv : (c[n - 1] - c[n - 2]) / one.d;
+}
+
+/// The rows a component along y or z differences at index c of an axis of len voxels:
+/// a − b over d (SPEC §2's one-sided faces, central inside); len == 1 gives no rows.
+struct Neighbours {
+    int64_t plus = 0, minus = 0;
+    bool central = false;
+};
+inline Neighbours neighbours(int64_t c, int64_t len)
+{
+    if (c == 0) return {1, 0, false};
+    if (c == len - 1) return {len - 1, len - 2, false};
+    return {c + 1, c - 1, true};
+}
+
+/// Runs the gradient of every row of slabs [k0, k1) through rowDone(j, k, s, gx, gy, gz),
+/// each a row of dims[0] doubles.
+template <class T, class RowDone>
+void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1, RowDone&& rowDone)
+{
+    const auto d = g.dims;
+    const size_t nx = size_t(d[0]), slab = size_t(d[0] * d[1]);
+    const Divisor one[3] = {Divisor(g.spacing[0]), Divisor(g.spacing[1]), Divisor(g.spacing[2])};
+    const Divisor two[3] = {Divisor(2.0 * g.spacing[0]), Divisor(2.0 * g.spacing[1]), Divisor(2.0 * g.spacing[2])};
+    const T* v = typedData<T>(g);
+
+    // A ring of normalised slabs: slab k lives at ring[k % 3] (k − 1, k, k + 1 never collide).
+    std::vector<double> ring(3 * slab);
+    int64_t held[3] = {-1, -1, -1};
+    auto slabAt = [&](int64_t k) { return ring.data() + size_t(k % 3) * slab; };
+    auto ensure = [&](int64_t k) {
+        if (held[k % 3] == k) return;
+        normaliseRun(v + size_t(k) * slab, slab, lo, hi, slabAt(k));
+        held[k % 3] = k;
+    };
+    std::vector<double> gx(nx), gy(nx), gz(nx), zero(nx, 0.0);
+    for (int64_t k = k0; k < k1; ++k) {
+        const Neighbours zn = d[2] > 1 ? neighbours(k, d[2]) : Neighbours{};
+        for (int64_t kk = std::max<int64_t>(0, k - 1); kk <= std::min(d[2] - 1, k + 1); ++kk) ensure(kk);
+        const double* sk = slabAt(k);
+        for (int64_t j = 0; j < d[1]; ++j) {
+            const double* c = sk + size_t(j) * nx;
+            gradientX(c, nx, one[0], two[0], gx.data());
+            if (d[1] > 1) {
+                const Neighbours yn = neighbours(j, d[1]);
+                differenceRows(sk + size_t(yn.plus) * nx, sk + size_t(yn.minus) * nx, nx, yn.central ? two[1] : one[1],
+                               gy.data());
+            } else {
+                std::copy(zero.begin(), zero.end(), gy.begin());
+            }
+            if (d[2] > 1) {
+                differenceRows(slabAt(zn.plus) + size_t(j) * nx, slabAt(zn.minus) + size_t(j) * nx, nx,
+                               zn.central ? two[2] : one[2], gz.data());
+            } else {
+                std::copy(zero.begin(), zero.end(), gz.begin());
+            }
+            rowDone(j, k, c, gx.data(), gy.data(), gz.data());
+        }
+    }
+}
+
+/// Slabs per task of the gradient passes: each task normalises two slabs beyond its own.
+inline int64_t slabGrain(const RawGrid& g)
+{
+    const int64_t slab = std::max<int64_t>(1, g.dims[0] * g.dims[1]);
+    return std::max<int64_t>(4, std::min<int64_t>(g.dims[2] / 8 + 1, (int64_t(1) << 24) / slab));
+}
+
+/// MacroGrid's fine cells (cellRanges()) built from rows of float s and |∇s/G| as a pass
+/// produces them: addRow() is safe from several threads for different slabs k.
+class CellRangeRows {
+public:
+    CellRangeRows(const std::array<int64_t, 3>& dims, int cell);
+    void addRow(int64_t j, int64_t k, const float* s, const float* g);
+    std::vector<CellRange> finish() const;
+
+private:
+    std::array<int64_t, 3> mDims, mCells{};
+    int mCell;
+    std::vector<CellRange> mPerSlab;  ///< per slab k, per cell column (cx, cy)
+};
+
+}  // namespace ibatm::voxel_rows
