@@ -339,7 +339,7 @@ std::vector<std::byte> parseAscii(const std::vector<unsigned char>& text, uint64
 
 }  // namespace
 
-NrrdVolume readNrrd(const std::string& path)
+NrrdVolume readNrrd(const std::string& path, FileAccess access)
 {
     std::error_code ec;
     if (!fs::is_regular_file(path, ec)) throw IoError(path, "no such file");
@@ -482,7 +482,10 @@ NrrdVolume readNrrd(const std::string& path)
     const uint64_t shareVoxels = share / voxelTypeSize(grid.type);
 
     // --- read and decode each source into its share of the grid -----------------------
-    grid.data.resize(size_t(dataBytes));
+    // One raw file in host order is used in place; everything else is decoded into memory.
+    const bool mapped = access == FileAccess::Map && encoding == Encoding::Raw && sources.size() == 1 &&
+                        isHostOrder(voxelTypeSize(grid.type), bigEndian);
+    if (!mapped) grid.data.resize(size_t(dataBytes));
     for (size_t si = 0; si < sources.size(); ++si) {
         const Source& src = sources[si];
         if (src.file != path) {
@@ -494,7 +497,7 @@ NrrdVolume readNrrd(const std::string& path)
         if (!data) throw IoError(src.file, "cannot open for reading");
         data.seekg(src.offset);
         skipLines(data, lineSkip, src.file);
-        std::byte* dst = grid.data.data() + si * share;
+        std::byte* dst = mapped ? nullptr : grid.data.data() + si * share;
         if (encoding == Encoding::Raw) {
             const uint64_t fileSize = fs::file_size(src.file, ec);
             const uint64_t start = uint64_t(std::streamoff(data.tellg()));
@@ -510,6 +513,14 @@ NrrdVolume readNrrd(const std::string& path)
                 throw IoError(src.file, std::string(available < skip + share ? "data is truncated" : "data is larger than described") +
                                             ": expected " + std::to_string(skip + share) + " bytes after the header, found " +
                                             std::to_string(available));
+            if (mapped && (start + skip) % voxelTypeSize(grid.type) == 0) {
+                grid.data = mapFileBytes(src.file, start + skip, share);
+                continue;
+            }
+            if (mapped) {  // data not aligned to its voxels: read into owned memory after all
+                grid.data.resize(size_t(dataBytes));
+                dst = grid.data.data();
+            }
             data.seekg(std::streamoff(start + skip));
             data.read(reinterpret_cast<char*>(dst), std::streamsize(share));
             if (!data) throw IoError(src.file, "read failed");

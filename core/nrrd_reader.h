@@ -9,6 +9,7 @@
 /// gzip is decoded with zlib directly, so no extra dependency is needed.
 #pragma once
 
+#include "core/mapped_file.h"
 #include "core/raw_grid.h"
 
 #include <string>
@@ -27,6 +28,8 @@ struct NrrdVolume {
 /// Reads `path` (.nrrd with attached data, or .nhdr with `data file:`).
 /// @throw IoError naming the file (and `file:line` for a bad header field) when the
 ///        header is malformed or unsupported, or the data does not match it exactly.
-NrrdVolume readNrrd(const std::string& path);
+/// With FileAccess::Map, raw-encoded data in one file, in host byte order and aligned to
+/// its voxel size in the file, is that file's mapped pages (no copy); gzip, ASCII, other-endian and LIST data are decoded.
+NrrdVolume readNrrd(const std::string& path, FileAccess access = FileAccess::Map);
 
 }  // namespace ibatm

@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <cstring>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -25,12 +26,84 @@ bool parseVoxelType(const std::string& name, VoxelType& out);
 /// The SPEC names of every voxel type, for error messages.
 std::vector<std::string> voxelTypeNames();
 
+/// The bytes of a grid: owned, or a read-only view of memory that a keep-alive owns (a
+/// memory-mapped file, a caller's array). Either way at least kSlack readable bytes
+/// follow the last one, so that the samplers' 32-bit gathers of x-neighbour pairs of
+/// 8-bit voxels may read past the last voxel (and ignore what they read there).
+class VoxelBytes {
+public:
+    static constexpr size_t kSlack = 16;
+
+    VoxelBytes() = default;
+    /// A view of `size` bytes at `data`, valid while `keepAlive` lives; `data + size` must
+    /// be followed by kSlack readable bytes.
+    static VoxelBytes view(std::shared_ptr<const void> keepAlive, const std::byte* data, size_t size)
+    {
+        VoxelBytes b;
+        b.mKeepAlive = std::move(keepAlive);
+        b.mView = data;
+        b.mSize = size;
+        return b;
+    }
+
+    const std::byte* data() const { return mView ? mView : mOwned.data(); }
+    /// Writable bytes: a view is first copied into owned storage.
+    std::byte* data()
+    {
+        own();
+        return mOwned.data();
+    }
+    size_t size() const { return mSize; }
+    bool empty() const { return mSize == 0; }
+    /// Whether the bytes are a view (memory-mapped or borrowed), not owned.
+    bool isView() const { return mView != nullptr; }
+
+    /// Owned storage of n zero bytes (plus the slack).
+    void resize(size_t n) { assign(n, std::byte{0}); }
+    void assign(size_t n, std::byte value)
+    {
+        release();
+        mOwned.assign(n + kSlack, std::byte{0});
+        std::memset(mOwned.data(), int(value), n);
+        mSize = n;
+    }
+    void pop_back()
+    {
+        own();
+        mOwned[--mSize] = std::byte{0};
+    }
+    bool operator==(const VoxelBytes& o) const
+    {
+        return mSize == o.mSize && (mSize == 0 || std::memcmp(data(), o.data(), mSize) == 0);
+    }
+
+private:
+    void own()
+    {
+        if (!mView) return;
+        std::vector<std::byte> copy(mSize + kSlack, std::byte{0});
+        std::memcpy(copy.data(), mView, mSize);
+        release();
+        mOwned = std::move(copy);
+    }
+    void release()
+    {
+        mKeepAlive.reset();
+        mView = nullptr;
+    }
+
+    std::vector<std::byte> mOwned;           // mSize bytes and the slack, when owned
+    std::shared_ptr<const void> mKeepAlive;  // what keeps a view's memory
+    const std::byte* mView = nullptr;
+    size_t mSize = 0;
+};
+
 struct RawGrid {
     std::array<int64_t, 3> dims{0, 0, 0};    ///< voxels along x, y, z
     std::array<double, 3> spacing{1, 1, 1};  ///< world size of a voxel along x, y, z
     std::array<double, 3> origin{0, 0, 0};   ///< world position of voxel (0, 0, 0)'s centre
     VoxelType type = VoxelType::Float32;
-    std::vector<std::byte> data;             ///< x fastest, then y, then z; host byte order
+    VoxelBytes data;                         ///< x fastest, then y, then z; host byte order
 
     size_t voxelCount() const { return size_t(dims[0]) * size_t(dims[1]) * size_t(dims[2]); }
     size_t linearIndex(int64_t i, int64_t j, int64_t k) const

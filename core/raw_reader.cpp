@@ -28,15 +28,19 @@ uint64_t rawDataBytes(const std::string& path, const std::array<int64_t, 3>& dim
     return voxels * voxelTypeSize(type);
 }
 
-void toHostOrder(std::vector<std::byte>& data, size_t elemSize, bool bigEndian)
+bool isHostOrder(size_t elemSize, bool bigEndian)
 {
-    const bool hostBig = std::endian::native == std::endian::big;
-    if (elemSize <= 1 || bigEndian == hostBig) return;
-    for (size_t i = 0; i + elemSize <= data.size(); i += elemSize)
-        std::reverse(data.begin() + std::ptrdiff_t(i), data.begin() + std::ptrdiff_t(i + elemSize));
+    return elemSize <= 1 || bigEndian == (std::endian::native == std::endian::big);
 }
 
-RawGrid readRawFile(const std::string& path, const RawLayout& layout)
+void toHostOrder(VoxelBytes& data, size_t elemSize, bool bigEndian)
+{
+    if (isHostOrder(elemSize, bigEndian)) return;
+    std::byte* p = data.data();
+    for (size_t i = 0; i + elemSize <= data.size(); i += elemSize) std::reverse(p + i, p + i + elemSize);
+}
+
+RawGrid readRawFile(const std::string& path, const RawLayout& layout, FileAccess access)
 {
     const uint64_t dataBytes = rawDataBytes(path, layout.dims, layout.type);
     std::error_code ec;
@@ -60,6 +64,11 @@ RawGrid readRawFile(const std::string& path, const RawLayout& layout)
     RawGrid grid;
     grid.dims = layout.dims;
     grid.type = layout.type;
+    if (access == FileAccess::Map && isHostOrder(voxelTypeSize(layout.type), layout.bigEndian) &&
+        layout.headerBytes % voxelTypeSize(layout.type) == 0) {
+        grid.data = mapFileBytes(path, layout.headerBytes, dataBytes);
+        return grid;
+    }
     grid.data.resize(size_t(dataBytes));
     std::ifstream in(path, std::ios::binary);
     if (!in) throw IoError(path, "cannot open for reading");

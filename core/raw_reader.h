@@ -7,6 +7,7 @@
 /// garbage. The byte-count and byte-order helpers are shared with the NRRD reader.
 #pragma once
 
+#include "core/mapped_file.h"
 #include "core/raw_grid.h"
 
 #include <array>
@@ -28,16 +29,21 @@ struct RawLayout {
 /// this runs on, and keeps every byte count well inside 64 bits.
 constexpr uint64_t kMaxVoxels = uint64_t(1) << 36;
 
-/// Reads the file into a RawGrid in host byte order (spacing 1, origin 0).
+/// Reads the file into a RawGrid in host byte order (spacing 1, origin 0). With
+/// FileAccess::Map, voxels already in host order and aligned to their size in the file
+/// (header_bytes a multiple of it) are the file's mapped pages (no copy); others are read.
 /// @throw IoError naming `path` when it cannot be read, its size is not exactly
 ///        header + data (the message gives expected and actual bytes), or dims are bad.
-RawGrid readRawFile(const std::string& path, const RawLayout& layout);
+RawGrid readRawFile(const std::string& path, const RawLayout& layout, FileAccess access = FileAccess::Map);
 
 /// dims product × type size, computed without overflow.
 /// @throw IoError naming `path` when a dim is ≤ 0 or the product exceeds kMaxVoxels.
 uint64_t rawDataBytes(const std::string& path, const std::array<int64_t, 3>& dims, VoxelType type);
 
+/// Whether elements of `elemSize` bytes stored in the given byte order are in host order.
+bool isHostOrder(size_t elemSize, bool bigEndian);
+
 /// Converts elements of `elemSize` bytes stored in the given byte order to host order.
-void toHostOrder(std::vector<std::byte>& data, size_t elemSize, bool bigEndian);
+void toHostOrder(VoxelBytes& data, size_t elemSize, bool bigEndian);
 
 }  // namespace ibatm
