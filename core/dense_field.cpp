@@ -9,6 +9,8 @@
 #include <cstring>
 #include <limits>
 
+#include <unistd.h>
+
 namespace ibatm {
 
 DenseField::DenseField(std::shared_ptr<const RawGrid> raw, std::optional<std::array<double, 2>> window)
@@ -48,9 +50,75 @@ DenseField::DenseField(std::shared_ptr<const RawGrid> raw, std::optional<std::ar
         mStats.windowFromData = true;
     }
 
-    // --- normalised values -------------------------------------------------------------
-    mValues.resize(n);
-    normaliseValues(*mRaw, mStats.windowLo, mStats.windowHi, mValues.data());
+    // --- what the fast path samples ------------------------------------------------------
+    if (mRaw->type == VoxelType::Float64) {
+        mConverted = normalisedValues();
+        mSampled = {mConverted.data(), VoxelType::Float32, 0.0f, 1.0f, 1.0f};
+    } else {
+        const float flo = float(mStats.windowLo), fhi = float(mStats.windowHi);
+        mSampled = {mRaw->data.data(), mRaw->type, flo, fhi, fhi > flo ? fhi - flo : 1.0f};
+    }
+}
+
+VoxelArray DenseField::normalisedValues() const
+{
+    VoxelArray values(mRaw->voxelCount());
+    normaliseValues(*mRaw, mStats.windowLo, mStats.windowHi, values.data());
+    return values;
+}
+
+const char* gradientLayoutName(GradientLayout layout)
+{
+    return layout == GradientLayout::Stencil ? "stencil" : "packed";
+}
+
+uint64_t defaultMemoryBudget()
+{
+    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
+    if (pages <= 0 || page <= 0) return uint64_t(8) << 30;  // unknown: assume a small machine
+    return uint64_t(pages) * uint64_t(page) / 2;
+}
+
+uint64_t DenseField::packedBytesFor(const std::array<int64_t, 3>& d)
+{
+    const std::array<int64_t, 3> pitch = packedStridesFor(d);
+    return uint64_t(16) * uint64_t(pitch[2] * (d[2] - 1) + pitch[1] * (d[1] - 1) + d[0] + 1);
+}
+
+uint64_t DenseField::volumeBytes() const
+{
+    return uint64_t(mRaw->data.size()) + uint64_t(mConverted.size() + mValueGradients.size()) * sizeof(float);
+}
+
+GradientLayout DenseField::chooseGradientLayout() const
+{
+    switch (mPolicy.choice) {
+    case GradientPolicy::Choice::Packed: return GradientLayout::Packed;
+    case GradientPolicy::Choice::Stencil: return GradientLayout::Stencil;
+    case GradientPolicy::Choice::Auto: break;
+    }
+    const uint64_t budget = mPolicy.budgetBytes ? mPolicy.budgetBytes : defaultMemoryBudget();
+    const uint64_t packed = mValueGradients.empty() ? packedBytesFor(mGeom.dims) : 0;
+    return volumeBytes() + packed <= budget ? GradientLayout::Packed : GradientLayout::Stencil;
+}
+
+float DenseField::stencilGradientComponent(int64_t i, int64_t j, int64_t k, int c) const
+{
+    // packValueGradients' arithmetic (voxel_passes.cpp): numpy.gradient in double on s
+    // normalised in double, stored as float, then scaled by 1/G.
+    const int64_t n = mGeom.dims[size_t(c)];
+    if (n == 1) return 0.0f;
+    const double h = mGeom.spacing[size_t(c)], lo = mStats.windowLo, hi = mStats.windowHi;
+    const int64_t at[3] = {i, j, k};
+    auto s = [&](int64_t o) {
+        int64_t p[3] = {at[0], at[1], at[2]};
+        p[c] += o;
+        return normaliseValue(mRaw->at(p[0], p[1], p[2]), lo, hi);
+    };
+    const int64_t x = at[c];
+    const double g = x == 0 ? (s(1) - s(0)) / h : x == n - 1 ? (s(0) - s(-1)) / h : (s(1) - s(-1)) / (2.0 * h);
+    const double inv = mGradientMax > 0 ? 1.0 / mGradientMax : 0.0;
+    return float(double(float(g)) * inv);
 }
 
 void DenseField::computeGradients()
@@ -58,6 +126,12 @@ void DenseField::computeGradients()
     if (hasGradients()) return;
     const double lo = mStats.windowLo, hi = mStats.windowHi;
     const double gMax = ibatm::gradientMax(*mRaw, lo, hi);
+    mLayout = chooseGradientLayout();
+    if (mLayout == GradientLayout::Stencil) {
+        mGradientMax = gMax;
+        mHasGradients = true;
+        return;
+    }
     const auto& d = mGeom.dims;
     const std::array<int64_t, 3> pitch = packedStridesFor(d);
     // One record past the last voxel: the sampler's 8-wide loads read voxel x + 1 even
@@ -67,6 +141,7 @@ void DenseField::computeGradients()
     mGradientMax = gMax;
     mPackedStrides = pitch;
     mValueGradients = std::move(packed);
+    mHasGradients = true;
 }
 
 std::array<int64_t, 3> packedStridesFor(const std::array<int64_t, 3>& dims)

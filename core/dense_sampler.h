@@ -2,21 +2,25 @@
 /// @brief Trilinear sampling of a DenseField along a run of equally spaced positions.
 ///
 /// The fast path samples whole ray segments at once: positions base + i·step for
-/// i < n. Sampling values is vectorised across the samples of the segment (the loop
-/// has no carried dependency, so the compiler turns the eight corner loads into
-/// gathers). Sampling values and gradients reads the packed {s, ∇s/G} layout, where
-/// each corner is one 16-byte load and the interpolation runs on 4-wide vectors.
+/// i < n. Sampling values reads the native voxels (uint8, uint16, int16, float32;
+/// DenseField::sampledVoxels) and normalises after the gather: each corner is clamped
+/// to the window and shifted by its lo (windowed(), lane_grid.h), the eight are
+/// interpolated, and the result is divided by hi − lo. Sampling values and gradients
+/// reads the packed {s, ∇s/G} layout, where each corner is one 16-byte load and the
+/// interpolation runs on 4-wide vectors.
 ///
 /// Coordinates are box-local index coordinates, clamped to [0, n−1]. Along an axis with
 /// one voxel the stride is 0, so 1×1×N volumes need no special case. Interpolation is
 /// (1−f)·a + f·b, exact at both ends, so samples on voxel centres (the axis camera)
 /// return the voxel values bit for bit. Both methods interpolate in the same order
-/// (y, z, x) and renderer.cpp is compiled without FMA contraction, so s does not
-/// depend on whether gradients are sampled too.
+/// (y, z, x) and renderer.cpp is compiled without FMA contraction; s from the packed
+/// layout (normalised before interpolation) and from the native voxels (after) differ
+/// by rounding only.
 #pragma once
 
 #include "core/dense_sampler_avx2.h"
 #include "core/dense_sampler_avx512.h"
+#include "core/dense_sampler_stencil.h"
 #include "core/lane_grid.h"
 #include "core/volume.h"
 
@@ -30,7 +34,7 @@ namespace ibatm {
 class DenseSampler {
 public:
     explicit DenseSampler(const DenseField& field)
-        : mValues(field.values().data())
+        : mVoxels(field.sampledVoxels())
         , mValueGradients(field.hasGradients() ? field.valueGradients().data() : nullptr)
     {
         const auto& d = field.geometry().dims;
@@ -42,24 +46,51 @@ public:
             mStride[a] = d[a] > 1 ? stride[a] : 0;
             mPackedStride[a] = d[a] > 1 ? packed[a] : 0;
         }
-        const int64_t records = field.hasGradients() ? int64_t(field.valueGradients().size() / 4) : 0;
-        mSmallIndex = std::max(d[0] * d[1] * d[2], records) < int64_t(std::numeric_limits<int32_t>::max()) / 4;
+        // 32-bit voxel offsets (a corner and its neighbours stay below the voxel count), and
+        // 32-bit packed record offsets with room for their ×4.
+        const int64_t records = int64_t(field.valueGradients().size() / 4);
+        mSmallIndex = d[0] * d[1] * d[2] < int64_t(std::numeric_limits<int32_t>::max()) &&
+                      records < int64_t(std::numeric_limits<int32_t>::max()) / 4;
+        mStencil = field.hasGradients() && field.gradientLayout() == GradientLayout::Stencil;
+        const double g = field.gradientMax(), range = mVoxels.range;
+        for (int a = 0; a < 3; ++a) {
+            mStencilGrid.last[a] = int32_t(d[a] - 1);
+            mStencilGrid.stride[a] = int32_t(stride[a]);
+            // ∇s/G = Δ(windowed v) / ((i+ − i−)·h·range·G); 0 when G is (a constant field).
+            const double unit = g > 0 ? 1.0 / (field.geometry().spacing[a] * range * g) : 0.0;
+            mStencilGrid.scale[a][0] = 0.0f;
+            mStencilGrid.scale[a][1] = float(unit);
+            mStencilGrid.scale[a][2] = float(unit / 2);
+        }
     }
 
     /// out[i] = s(base + i·step), i < n.
     void values(const float base[3], const float step[3], int n, float* out) const
     {
         // 32-bit offsets gather twice as many lanes per instruction as 64-bit ones.
-        if (mSmallIndex)
-            valuesImpl<int32_t>(base, step, n, out);
-        else
-            valuesImpl<int64_t>(base, step, n, out);
+        onType([&](auto t) {
+            if (mSmallIndex)
+                valuesImpl<decltype(t), int32_t>(base, step, n, out);
+            else
+                valuesImpl<decltype(t), int64_t>(base, step, n, out);
+        });
     }
 
     /// s and the components of ∇s/G at base + i·step, i < n (needs computeGradients()).
     void valuesAndGradients(const float base[3], const float step[3], int n, float* s, float* gx, float* gy,
                             float* gz) const
     {
+        if (mStencil) {
+            onType([&](auto t) {
+                const LaneGrid g = valueGrid();
+                for (int i = 0; i < n; ++i) {
+                    const float fi = float(i);
+                    stencilSample<decltype(t)>(g, mStencilGrid, base[0] + fi * step[0], base[1] + fi * step[1],
+                                               base[2] + fi * step[2], s[i], gx[i], gy[i], gz[i]);
+                }
+            });
+            return;
+        }
         // Pass 1, vectorised across samples: each sample's cell and fractions.
         alignas(64) int64_t cell[kMaxRun];
         alignas(64) float fx[kMaxRun], fy[kMaxRun], fz[kMaxRun];
@@ -88,7 +119,7 @@ public:
     {
 #if defined(__AVX512F__)
         if (mStride[0] == 1) {
-            avx512::valuesAcross16(valueGrid(), lanes16(l), n, out);
+            onType([&](auto t) { avx512::valuesAcross16<decltype(t)>(valueGrid(), lanes16(l), n, out); });
             return;
         }
 #elif defined(__AVX2__)
@@ -105,7 +136,7 @@ public:
     /// that it is tested where AVX-512 is present too. Needs an x stride of 1.
     void valuesAcrossAvx2(const Lanes& l, int n, float* __restrict out) const
     {
-        avx2::valuesAcross16(valueGrid(), avx2Half(l, 0), avx2Half(l, 1), n, out);
+        onType([&](auto t) { avx2::valuesAcross16<decltype(t)>(valueGrid(), avx2Half(l, 0), avx2Half(l, 1), n, out); });
     }
     /// The AVX2 gradient lane loop (valuesAndGradientsAcross without AVX-512), likewise
     /// callable on any AVX2 build. Needs an x stride of 1.
@@ -121,31 +152,17 @@ public:
     /// The lane loop in portable C++ (auto-vectorised): the reference for the SIMD path.
     void valuesAcrossPortable(const Lanes& l, int n, float* __restrict out) const
     {
-        const float* __restrict v = mValues;
-        const int nr = l.count;
-        const int32_t sx = int32_t(mStride[0]), sy = int32_t(mStride[1]), sz = int32_t(mStride[2]);
-        for (int i = 0; i < n; ++i) {
-            float* __restrict o = out + i * Lanes::kMax;
-#pragma omp simd
-            for (int r = 0; r < nr; ++r) {
-                const Cell c = locate(l, r, i, mStride);
-                const int32_t b = c.offset;
-                const float gx = 1.0f - c.fx, gy = 1.0f - c.fy, gz = 1.0f - c.fz;
-                const float a0 = gy * v[b] + c.fy * v[b + sy];
-                const float a1 = gy * v[b + sz] + c.fy * v[b + sz + sy];
-                const float b0 = gy * v[b + sx] + c.fy * v[b + sx + sy];
-                const float b1 = gy * v[b + sx + sz] + c.fy * v[b + sx + sz + sy];
-                const float xa = gz * a0 + c.fz * a1;
-                const float xb = gz * b0 + c.fz * b1;
-                o[r] = gx * xa + c.fx * xb;
-            }
-        }
+        onType([&](auto t) { valuesAcrossPortableImpl<decltype(t)>(l, n, out); });
     }
 
     /// s and ∇s/G at every lane's samples i < n, in the same [i·kMax + r] layout.
     void valuesAndGradientsAcross(const Lanes& l, int n, float* __restrict s, float* __restrict gx,
                                   float* __restrict gy, float* __restrict gz) const
     {
+        if (mStencil) {
+            onType([&](auto t) { stencilAcross<decltype(t)>(l, n, s, gx, gy, gz); });
+            return;
+        }
 #if defined(__AVX512F__)
         if (mStride[0] == 1) {
             avx512::valuesAndGradientsAcross16(packedGrid(), lanes16(l), n, s, gx, gy, gz);
@@ -185,13 +202,71 @@ public:
 
 
 private:
-    /// The values, or the packed records, as the lane loops read them.
-    LaneGrid valueGrid() const { return laneGrid(mValues, mStride); }
-    LaneGrid packedGrid() const { return laneGrid(mValueGradients, mPackedStride); }
-    LaneGrid laneGrid(const float* voxels, const int64_t* stride) const
+    /// Calls f(T{}) with the sampled voxels' type T (uint8_t, uint16_t, int16_t or float).
+    template <class F>
+    [[gnu::always_inline]] void onType(F&& f) const
     {
-        return {voxels, {mMax[0], mMax[1], mMax[2]}, {mCellMax[0], mCellMax[1], mCellMax[2]}, int32_t(stride[1]),
-                int32_t(stride[2])};
+        switch (mVoxels.type) {
+        case VoxelType::UInt8: f(uint8_t{}); break;
+        case VoxelType::UInt16: f(uint16_t{}); break;
+        case VoxelType::Int16: f(int16_t{}); break;
+        default: f(float{}); break;  // Float32 (a float64 grid is sampled as normalised float32)
+        }
+    }
+
+    /// The native voxels, or the packed records, as the lane loops read them.
+    LaneGrid valueGrid() const { return laneGrid(mVoxels.data, mStride); }
+    LaneGrid packedGrid() const { return laneGrid(mValueGradients, mPackedStride); }
+    LaneGrid laneGrid(const void* voxels, const int64_t* stride) const
+    {
+        return {voxels,           {mMax[0], mMax[1], mMax[2]}, {mCellMax[0], mCellMax[1], mCellMax[2]},
+                int32_t(stride[1]), int32_t(stride[2]),        mVoxels.lo,
+                mVoxels.hi,       mVoxels.range};
+    }
+
+    /// The stencil layout's lane loop: each lane's sample located as locate() does, so that
+    /// s has the value lanes' bits.
+    template <class T>
+    void stencilAcross(const Lanes& l, int n, float* __restrict s, float* __restrict gx, float* __restrict gy,
+                       float* __restrict gz) const
+    {
+        const LaneGrid g = valueGrid();
+        const int nr = l.count;
+        for (int i = 0; i < n; ++i) {
+            const int k = i * Lanes::kMax;
+#pragma omp simd
+            for (int r = 0; r < nr; ++r) {
+                const float u = float(l.k[r] + i);
+                stencilSample<T>(g, mStencilGrid, l.bx[r] + u * l.dx[r], l.by[r] + u * l.dy[r], l.bz[r] + u * l.dz[r],
+                                 s[k + r], gx[k + r], gy[k + r], gz[k + r]);
+            }
+        }
+    }
+
+    template <class T>
+    void valuesAcrossPortableImpl(const Lanes& l, int n, float* __restrict out) const
+    {
+        const T* __restrict v = static_cast<const T*>(mVoxels.data);
+        const float lo = mVoxels.lo, hi = mVoxels.hi, range = mVoxels.range;
+        const int nr = l.count;
+        const int32_t sx = int32_t(mStride[0]), sy = int32_t(mStride[1]), sz = int32_t(mStride[2]);
+        for (int i = 0; i < n; ++i) {
+            float* __restrict o = out + i * Lanes::kMax;
+#pragma omp simd
+            for (int r = 0; r < nr; ++r) {
+                const Cell c = locate(l, r, i, mStride);
+                const int32_t b = c.offset;
+                auto w = [&](int32_t at) { return windowed(float(v[at]), lo, hi); };
+                const float gx = 1.0f - c.fx, gy = 1.0f - c.fy, gz = 1.0f - c.fz;
+                const float a0 = gy * w(b) + c.fy * w(b + sy);
+                const float a1 = gy * w(b + sz) + c.fy * w(b + sz + sy);
+                const float b0 = gy * w(b + sx) + c.fy * w(b + sx + sy);
+                const float b1 = gy * w(b + sx + sz) + c.fy * w(b + sx + sz + sy);
+                const float xa = gz * a0 + c.fz * a1;
+                const float xb = gz * b0 + c.fz * b1;
+                o[r] = (gx * xa + c.fx * xb) / range;
+            }
+        }
     }
 #if defined(__AVX2__)
     /// Lanes 8h … 8h + 7 in registers.
@@ -282,10 +357,12 @@ private:
         }
     }
 
-    template <class Index>
+    template <class T, class Index>
     void valuesImpl(const float base[3], const float step[3], int n, float* __restrict out) const
     {
-        const float* __restrict v = mValues;
+        const T* __restrict v = static_cast<const T*>(mVoxels.data);
+        const float lo = mVoxels.lo, hi = mVoxels.hi, range = mVoxels.range;
+        auto w = [&](Index at) { return windowed(float(v[at]), lo, hi); };
         const float bx = base[0], by = base[1], bz = base[2];
         const float dx = step[0], dy = step[1], dz = step[2];
         const float mx = mMax[0], my = mMax[1], mz = mMax[2];
@@ -301,25 +378,26 @@ private:
             const float fx = x - float(ix), fy = y - float(iy), fz = z - float(iz);
             const float gx = 1.0f - fx, gy = 1.0f - fy, gz = 1.0f - fz;
             const Index b = Index(ix) * sx + Index(iy) * sy + Index(iz) * sz;
-            // y, then z, then x: the order of valuesAndGradients(), so both give the
-            // same bits for s (the image must not change when a gradient measure is on).
-            const float a0 = gy * v[b] + fy * v[b + sy];
-            const float a1 = gy * v[b + sz] + fy * v[b + sz + sy];
-            const float b0 = gy * v[b + sx] + fy * v[b + sx + sy];
-            const float b1 = gy * v[b + sx + sz] + fy * v[b + sx + sz + sy];
+            // y, then z, then x: the order of valuesAndGradients() and the lane loops.
+            const float a0 = gy * w(b) + fy * w(b + sy);
+            const float a1 = gy * w(b + sz) + fy * w(b + sz + sy);
+            const float b0 = gy * w(b + sx) + fy * w(b + sx + sy);
+            const float b1 = gy * w(b + sx + sz) + fy * w(b + sx + sz + sy);
             const float xa = gz * a0 + fz * a1;
             const float xb = gz * b0 + fz * b1;
-            out[i] = gx * xa + fx * xb;
+            out[i] = (gx * xa + fx * xb) / range;
         }
     }
 
-    const float* mValues;
+    SampledVoxels mVoxels;
     const float* mValueGradients;
     float mMax[3];
     int mCellMax[3];
     int64_t mStride[3];
     int64_t mPackedStride[3];  // of the packed records (DenseField::packedStrides)
     bool mSmallIndex = true;
+    bool mStencil = false;  // ∇s/G from the voxels' stencil (GradientLayout::Stencil)
+    StencilGrid mStencilGrid;
 };
 
 }  // namespace ibatm

@@ -20,6 +20,7 @@
 
 #include <cstdint>
 #include <initializer_list>
+#include <type_traits>
 
 namespace ibatm::avx2 {
 
@@ -68,20 +69,42 @@ struct Cells8 {
     return _mm256_add_ps(_mm256_mul_ps(wa, a), _mm256_mul_ps(wb, c));
 }
 
-/// s at a located row of 8 samples: the four corner pairs as 64-bit gathers (two of
-/// four per pair), split into x-low and x-high corners, interpolated in y, z, then x.
+/// s at a located row of 8 samples of native voxels of type T: the four corner pairs as
+/// gathers (floats: two 64-bit gathers of four per pair; 16- and 8-bit voxels: one 32-bit
+/// gather of eight), split into x-low and x-high corners, windowed (windowed(),
+/// lane_grid.h), interpolated in y, z, then x, and divided by the window's range.
+template <class T>
 [[gnu::always_inline]] inline __m256 valueRow8(const LaneGrid& g, const Cells8& c)
 {
-    const double* pairsAt = reinterpret_cast<const double*>(g.voxels);
+    const __m256 wLo = _mm256_set1_ps(g.lo), wHi = _mm256_set1_ps(g.hi);
+    auto window = [&](__m256 x) { return _mm256_sub_ps(_mm256_min_ps(_mm256_max_ps(x, wLo), wHi), wLo); };
     auto pairs = [&](__m256i at, __m256& lo, __m256& hi) {
-        // {v[b0], v[b0 + 1], v[b1], v[b1 + 1] | v[b2], …} for lanes 0–3, then 4–7.
-        const __m256 p0 = _mm256_castpd_ps(_mm256_i32gather_pd(pairsAt, _mm256_castsi256_si128(at), 4));
-        const __m256 p1 = _mm256_castpd_ps(_mm256_i32gather_pd(pairsAt, _mm256_extracti128_si256(at, 1), 4));
-        // Lanes {0, 1, 4, 5 | 2, 3, 6, 7}, then the 64-bit blocks back in lane order.
-        const __m256 even = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(2, 0, 2, 0));
-        const __m256 odd = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
-        lo = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(even), _MM_SHUFFLE(3, 1, 2, 0)));
-        hi = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(odd), _MM_SHUFFLE(3, 1, 2, 0)));
+        if constexpr (std::is_same_v<T, float>) {
+            const double* pairsAt = static_cast<const double*>(g.voxels);
+            // {v[b0], v[b0 + 1], v[b1], v[b1 + 1] | v[b2], …} for lanes 0–3, then 4–7.
+            const __m256 p0 = _mm256_castpd_ps(_mm256_i32gather_pd(pairsAt, _mm256_castsi256_si128(at), 4));
+            const __m256 p1 = _mm256_castpd_ps(_mm256_i32gather_pd(pairsAt, _mm256_extracti128_si256(at, 1), 4));
+            // Lanes {0, 1, 4, 5 | 2, 3, 6, 7}, then the 64-bit blocks back in lane order.
+            const __m256 even = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(2, 0, 2, 0));
+            const __m256 odd = _mm256_shuffle_ps(p0, p1, _MM_SHUFFLE(3, 1, 3, 1));
+            lo = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(even), _MM_SHUFFLE(3, 1, 2, 0)));
+            hi = _mm256_castpd_ps(_mm256_permute4x64_pd(_mm256_castps_pd(odd), _MM_SHUFFLE(3, 1, 2, 0)));
+        } else {
+            const __m256i p = _mm256_i32gather_epi32(static_cast<const int*>(g.voxels), at, int(sizeof(T)));
+            if constexpr (std::is_same_v<T, uint16_t>) {
+                lo = _mm256_cvtepi32_ps(_mm256_and_si256(p, _mm256_set1_epi32(0xffff)));
+                hi = _mm256_cvtepi32_ps(_mm256_srli_epi32(p, 16));
+            } else if constexpr (std::is_same_v<T, int16_t>) {
+                lo = _mm256_cvtepi32_ps(_mm256_srai_epi32(_mm256_slli_epi32(p, 16), 16));
+                hi = _mm256_cvtepi32_ps(_mm256_srai_epi32(p, 16));
+            } else {
+                static_assert(std::is_same_v<T, uint8_t>);
+                lo = _mm256_cvtepi32_ps(_mm256_and_si256(p, _mm256_set1_epi32(0xff)));
+                hi = _mm256_cvtepi32_ps(_mm256_and_si256(_mm256_srli_epi32(p, 8), _mm256_set1_epi32(0xff)));
+            }
+        }
+        lo = window(lo);
+        hi = window(hi);
     };
     const __m256 one = _mm256_set1_ps(1.0f);
     const __m256i sY = _mm256_set1_epi32(g.strideY), sZ = _mm256_set1_epi32(g.strideZ);
@@ -94,7 +117,7 @@ struct Cells8 {
     const __m256 a0 = lerp(gy, v00, c.fy, v10), a1 = lerp(gy, v01, c.fy, v11);
     const __m256 b0 = lerp(gy, w00, c.fy, w10), b1 = lerp(gy, w01, c.fy, w11);
     const __m256 xa = lerp(gz, a0, c.fz, a1), xb = lerp(gz, b0, c.fz, b1);
-    return lerp(gx, xa, c.fx, xb);
+    return _mm256_div_ps(lerp(gx, xa, c.fx, xb), _mm256_set1_ps(g.range));
 }
 
 /// Samples ahead on the rays whose voxels are prefetched (as in the AVX-512 path).
@@ -102,15 +125,15 @@ inline constexpr int kPrefetchAhead = 8;
 
 /// Prefetches the four corner rows of lanes j and j + 3 of a half at sample i + ahead:
 /// lanes 0 and 3 of the first half, 4 and 7 of the second are the 4 × 4 block's corners.
-/// `voxel` floats make one voxel's record at `base` (1: the values, 4: packed).
+/// `voxel` bytes make one voxel's record at `base` (the native type's size, or 16: packed).
 [[gnu::always_inline]] inline void prefetchCorners(const LaneGrid& g, const Lanes8& l, int i, int j,
-                                                   const float* base, int64_t voxel)
+                                                   const void* base, int64_t voxel)
 {
     alignas(32) int32_t ahead[8];
     _mm256_store_si256(reinterpret_cast<__m256i*>(ahead), locate8(g, l, i + kPrefetchAhead).b);
     const int64_t sy = voxel * g.strideY, sz = voxel * g.strideZ;
     for (const int lane : {j, j + 3}) {
-        const float* p = base + voxel * ahead[lane];
+        const char* p = static_cast<const char*>(base) + voxel * ahead[lane];
         _mm_prefetch(reinterpret_cast<const char*>(p), _MM_HINT_T0);
         _mm_prefetch(reinterpret_cast<const char*>(p + sy), _MM_HINT_T0);
         _mm_prefetch(reinterpret_cast<const char*>(p + sz), _MM_HINT_T0);
@@ -120,14 +143,16 @@ inline constexpr int kPrefetchAhead = 8;
 
 // Out of line, like the AVX-512 lane functions (see there): how GCC inlines the
 // kernel's packet loop should not decide the gather loops' register allocation.
-/// out[i·16 + r] = s at lane r's sample i, i < n, for the 16 lanes lo (0–7) and hi (8–15).
-[[gnu::noinline]] inline void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* out)
+/// out[i·16 + r] = s at lane r's sample i, i < n, for the 16 lanes lo (0–7) and hi (8–15),
+/// from native voxels of type T.
+template <class T>
+[[gnu::noinline]] void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* out)
 {
     for (int i = 0; i < n; ++i) {
-        prefetchCorners(g, lo, i, 0, g.voxels, 1);
-        prefetchCorners(g, hi, i, 4, g.voxels, 1);
-        _mm256_storeu_ps(out + i * 16, valueRow8(g, locate8(g, lo, i)));
-        _mm256_storeu_ps(out + i * 16 + 8, valueRow8(g, locate8(g, hi, i)));
+        prefetchCorners(g, lo, i, 0, g.voxels, sizeof(T));
+        prefetchCorners(g, hi, i, 4, g.voxels, sizeof(T));
+        _mm256_storeu_ps(out + i * 16, valueRow8<T>(g, locate8(g, lo, i)));
+        _mm256_storeu_ps(out + i * 16 + 8, valueRow8<T>(g, locate8(g, hi, i)));
     }
 }
 
@@ -143,7 +168,7 @@ inline constexpr int kPrefetchAhead = 8;
     _mm256_store_ps(fx, c.fx), _mm256_store_ps(fy, c.fy), _mm256_store_ps(fz, c.fz);
     const int64_t sy = 4 * int64_t(g.strideY), sz = 4 * int64_t(g.strideZ);
     for (int j = 0; j < 8; ++j) {
-        const float* p = g.voxels + 4 * int64_t(b[j]);
+        const float* p = g.records() + 4 * int64_t(b[j]);
         const __m256 wy = _mm256_set1_ps(fy[j]), vy = _mm256_set1_ps(1.0f - fy[j]);
         const __m256 wz = _mm256_set1_ps(fz[j]), vz = _mm256_set1_ps(1.0f - fz[j]);
         const __m256 y0 = lerp(vy, _mm256_loadu_ps(p), wy, _mm256_loadu_ps(p + sy));
@@ -162,8 +187,8 @@ inline constexpr int kPrefetchAhead = 8;
 {
     alignas(32) float r[16 * 4];  // lane j's {s, ∇s/G} at r[4j..4j + 4)
     for (int i = 0; i < n; ++i) {
-        prefetchCorners(g, lo, i, 0, g.voxels, 4);
-        prefetchCorners(g, hi, i, 4, g.voxels, 4);
+        prefetchCorners(g, lo, i, 0, g.voxels, 16);
+        prefetchCorners(g, hi, i, 4, g.voxels, 16);
         packedRow8(g, locate8(g, lo, i), r);
         packedRow8(g, locate8(g, hi, i), r + 32);
         // Four lanes' records at a time, transposed into the channels.

@@ -19,6 +19,7 @@
 
 #include <cstdint>
 #include <initializer_list>
+#include <type_traits>
 
 namespace ibatm::avx512 {
 
@@ -145,16 +146,54 @@ struct PairGather {
     const __m512i odd = _mm512_set_epi32(31, 29, 27, 25, 23, 21, 19, 17, 15, 13, 11, 9, 7, 5, 3, 1);
 };
 
+/// The 16 x-neighbour pairs {v[at], v[at + 1]} of native voxels of type T as floats,
+/// clamped to the window and shifted by lo (windowed(), lane_grid.h). Floats are pairs of
+/// PairGather; a pair of 16- or 8-bit voxels is one 32-bit element of a 16-wide gather
+/// (8-bit ones read two bytes past the pair, which VoxelBytes::kSlack allows).
+template <class T>
+struct NativePairs {
+    [[gnu::always_inline]] void operator()(const void* v, __m512i at, __m512& lo, __m512& hi) const
+    {
+        if constexpr (std::is_same_v<T, float>) {
+            floats(static_cast<const float*>(v), at, lo, hi);
+        } else {
+            const __m512i p = _mm512_i32gather_epi32(at, v, int(sizeof(T)));
+            if constexpr (std::is_same_v<T, uint16_t>) {
+                lo = _mm512_cvtepi32_ps(_mm512_and_si512(p, _mm512_set1_epi32(0xffff)));
+                hi = _mm512_cvtepi32_ps(_mm512_srli_epi32(p, 16));
+            } else if constexpr (std::is_same_v<T, int16_t>) {
+                lo = _mm512_cvtepi32_ps(_mm512_srai_epi32(_mm512_slli_epi32(p, 16), 16));
+                hi = _mm512_cvtepi32_ps(_mm512_srai_epi32(p, 16));
+            } else {
+                static_assert(std::is_same_v<T, uint8_t>);
+                lo = _mm512_cvtepi32_ps(_mm512_and_si512(p, _mm512_set1_epi32(0xff)));
+                hi = _mm512_cvtepi32_ps(_mm512_and_si512(_mm512_srli_epi32(p, 8), _mm512_set1_epi32(0xff)));
+            }
+        }
+        lo = window(lo);
+        hi = window(hi);
+    }
+    /// windowed(): max first, so that a NaN (either operand) gives lo.
+    [[gnu::always_inline]] __m512 window(__m512 x) const
+    {
+        return _mm512_sub_ps(_mm512_min_ps(_mm512_max_ps(x, wLo), wHi), wLo);
+    }
+
+    __m512 wLo, wHi;
+    PairGather floats;
+};
+
 // The lane functions stay out of line: inlined into the kernel's packet loop (which
 // GCC did once that loop got smaller), the chest CT with two measures rendered 10 %
 // slower with every sample taken (55 → 60 ms, interleaved runs).
-/// out[i·16 + r] = s at lane r's sample i, i < n.
-[[gnu::noinline]] inline void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* out)
+/// out[i·16 + r] = s at lane r's sample i, i < n, from native voxels of type T.
+template <class T>
+[[gnu::noinline]] void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* out)
 {
-    const __m512 one = _mm512_set1_ps(1.0f);
+    const __m512 one = _mm512_set1_ps(1.0f), range = _mm512_set1_ps(g.range);
     const __m512i sY = _mm512_set1_epi32(g.strideY), sZ = _mm512_set1_epi32(g.strideZ);
-    const PairGather pairs;
-    RowsAhead rows(g, l, n, g.voxels, sizeof(float));
+    const NativePairs<T> pairs{_mm512_set1_ps(g.lo), _mm512_set1_ps(g.hi), {}};
+    RowsAhead rows(g, l, n, g.voxels, sizeof(T));
     for (int i = 0; i < n; ++i) {
         const Cells16 c = rows.take(i);
         __m512 v00, w00, v10, w10, v01, w01, v11, w11;  // v: x-low, w: x-high; yz suffix
@@ -166,7 +205,7 @@ struct PairGather {
         const __m512 a0 = lerp(gy, v00, c.fy, v10), a1 = lerp(gy, v01, c.fy, v11);
         const __m512 b0 = lerp(gy, w00, c.fy, w10), b1 = lerp(gy, w01, c.fy, w11);
         const __m512 xa = lerp(gz, a0, c.fz, a1), xb = lerp(gz, b0, c.fz, b1);
-        _mm512_storeu_ps(out + i * 16, lerp(gx, xa, c.fx, xb));
+        _mm512_storeu_ps(out + i * 16, _mm512_div_ps(lerp(gx, xa, c.fx, xb), range));
     }
 }
 
@@ -178,7 +217,7 @@ struct PairGather {
 [[gnu::noinline]] inline void valuesAndGradientsAcross16(const LaneGrid& g, const Lanes16& l, int n, float* s, float* gx, float* gy,
                                        float* gz)
 {
-    const float* packed = g.voxels;
+    const float* packed = g.records();
     const __m512 one = _mm512_set1_ps(1.0f);
     const int64_t sy = 4 * int64_t(g.strideY), sz = 4 * int64_t(g.strideZ);
     alignas(64) int64_t at[16];  // lane j's lower-corner record, as an address

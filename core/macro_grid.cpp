@@ -1,5 +1,7 @@
 #include "core/macro_grid.h"
 
+#include "core/native_voxels.h"
+#include "core/stencil_bounds.h"
 #include "core/vdb_field.h"
 
 #include <tbb/parallel_for.h>
@@ -77,33 +79,40 @@ MacroGrid::MacroGrid(const DenseField& field)
     const auto d = field.geometry().dims;
     const auto cells = mCells[0] = cellCounts(d);
     std::vector<Range> raw(size_t(cells[0] * cells[1] * cells[2]), emptyRange());
-    const auto& values = field.values();
     const bool grads = field.hasGradients();
-    tbb::parallel_for(int64_t(0), cells[2], [&](int64_t cz) {
-        for (int64_t cy = 0; cy < cells[1]; ++cy)
-            for (int64_t cx = 0; cx < cells[0]; ++cx) {
-                Range& r = raw[size_t(cx + cells[0] * (cy + cells[1] * cz))];
-                // The cell's voxels [8c, 8c + 8] plus a one-voxel apron.
-                const int64_t c[3] = {cx, cy, cz};
-                int64_t lo[3], hi[3];
-                for (int a = 0; a < 3; ++a) {
-                    lo[a] = std::max<int64_t>(0, c[a] * kCell - 1);
-                    hi[a] = std::min<int64_t>(d[a] - 1, (c[a] + 1) * kCell + 1);
-                }
-                for (int64_t k = lo[2]; k <= hi[2]; ++k)
-                    for (int64_t j = lo[1]; j <= hi[1]; ++j)
-                        for (int64_t i = lo[0]; i <= hi[0]; ++i) {
-                            const size_t v = size_t(i + d[0] * (j + d[1] * k));
-                            float g = kInf;
-                            if (grads) {
-                                const float x = field.gradientComponent(i, j, k, 0),
-                                            y = field.gradientComponent(i, j, k, 1),
-                                            z = field.gradientComponent(i, j, k, 2);
-                                g = std::sqrt(x * x + y * y + z * z);
+    // Without the packed records, the gradient bounds come from a pass of their own.
+    const bool stencil = grads && field.gradientLayout() == GradientLayout::Stencil;
+    const std::vector<float> cellG = stencil ? cellGradientBounds(field, cells, kCell) : std::vector<float>();
+    const double wLo = field.stats().windowLo, wHi = field.stats().windowHi;
+    withNativeVoxels(field.raw(), [&](const auto* values) {
+        tbb::parallel_for(int64_t(0), cells[2], [&](int64_t cz) {
+            for (int64_t cy = 0; cy < cells[1]; ++cy)
+                for (int64_t cx = 0; cx < cells[0]; ++cx) {
+                    Range& r = raw[size_t(cx + cells[0] * (cy + cells[1] * cz))];
+                    // The cell's voxels [8c, 8c + 8] plus a one-voxel apron.
+                    const int64_t c[3] = {cx, cy, cz};
+                    int64_t lo[3], hi[3];
+                    for (int a = 0; a < 3; ++a) {
+                        lo[a] = std::max<int64_t>(0, c[a] * kCell - 1);
+                        hi[a] = std::min<int64_t>(d[a] - 1, (c[a] + 1) * kCell + 1);
+                    }
+                    for (int64_t k = lo[2]; k <= hi[2]; ++k)
+                        for (int64_t j = lo[1]; j <= hi[1]; ++j)
+                            for (int64_t i = lo[0]; i <= hi[0]; ++i) {
+                                const size_t v = size_t(i + d[0] * (j + d[1] * k));
+                                float g = kInf;
+                                if (stencil) {
+                                    g = cellG[size_t(cx + cells[0] * (cy + cells[1] * cz))];
+                                } else if (grads) {
+                                    const float x = field.gradientComponent(i, j, k, 0),
+                                                y = field.gradientComponent(i, j, k, 1),
+                                                z = field.gradientComponent(i, j, k, 2);
+                                    g = std::sqrt(x * x + y * y + z * z);
+                                }
+                                include(r, float(normaliseValue(double(values[v]), wLo, wHi)), g);
                             }
-                            include(r, values[v], g);
-                        }
-            }
+                }
+        });
     });
     finish(raw);
 }

@@ -1,10 +1,13 @@
 /// @file mapped_file.h
 /// @brief A read-only memory map of part of a file, as the bytes of a RawGrid.
 ///
-/// A raw or NRRD-raw volume whose byte order is the host's is used where it lies in the
-/// page cache instead of being copied: the grid's pages are the file's, shared with the
-/// cache and dropped by the kernel under memory pressure (they are re-read on use).
+/// A raw or NRRD-raw volume whose byte order is the host's can be used where it lies in
+/// the page cache instead of being copied: the grid's pages are the file's, shared with
+/// the cache and dropped by the kernel under memory pressure (they are re-read on use).
 /// The file must not be truncated while mapped (reads past a shortened file fault).
+/// loadVolume() reads instead (FileAccess::Read): page-cache pages are 4 KiB, and the
+/// samplers' gathers across the volume then miss the TLB (a 512³ uint16 dvr rendered
+/// 2.5× slower mapped than read); either way the process holds the voxels once.
 #pragma once
 
 #include "core/raw_grid.h"

@@ -6,6 +6,8 @@
 /// path can normalise the very same native values in double precision.
 #pragma once
 
+#include "core/huge_page_allocator.h"
+
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -26,8 +28,9 @@ bool parseVoxelType(const std::string& name, VoxelType& out);
 /// The SPEC names of every voxel type, for error messages.
 std::vector<std::string> voxelTypeNames();
 
-/// The bytes of a grid: owned, or a read-only view of memory that a keep-alive owns (a
-/// memory-mapped file, a caller's array). Either way at least kSlack readable bytes
+/// The bytes of a grid: owned (on huge pages where large: the samplers gather across the
+/// whole volume, and with 4 KiB pages nearly every gather misses the TLB), or a read-only
+/// view of memory that a keep-alive owns (a memory-mapped file, a caller's array). Either way at least kSlack readable bytes
 /// follow the last one, so that the samplers' 32-bit gathers of x-neighbour pairs of
 /// 8-bit voxels may read past the last voxel (and ignore what they read there).
 class VoxelBytes {
@@ -81,7 +84,7 @@ private:
     void own()
     {
         if (!mView) return;
-        std::vector<std::byte> copy(mSize + kSlack, std::byte{0});
+        Owned copy(mSize + kSlack, std::byte{0});
         std::memcpy(copy.data(), mView, mSize);
         release();
         mOwned = std::move(copy);
@@ -92,7 +95,8 @@ private:
         mView = nullptr;
     }
 
-    std::vector<std::byte> mOwned;           // mSize bytes and the slack, when owned
+    using Owned = std::vector<std::byte, HugePageAllocator<std::byte>>;
+    Owned mOwned;                            // mSize bytes and the slack, when owned
     std::shared_ptr<const void> mKeepAlive;  // what keeps a view's memory
     const std::byte* mView = nullptr;
     size_t mSize = 0;

@@ -100,6 +100,9 @@ RenderResult render(Volume& volume, const RenderSettings& unbound)
     RenderResult r = settings.precision == Precision::Double ? renderReference(volume, settings)
                                                              : renderFast(volume, settings);
     r.stats.gradientMs = gradientMs;
+    if (volume.dense) r.stats.volumeBytes = volume.dense->volumeBytes();
+    if (requiredInputs(settings) & kNeedGradient)
+        r.stats.gradientLayout = volume.dense ? gradientLayoutName(volume.dense->gradientLayout()) : "vdb";
     r.stats.skipGridMs = skipGridMs;
     r.stats.bindMs = bindMs;
     return r;

@@ -20,6 +20,9 @@ struct RenderStats {
     int64_t rays = 0;              ///< rays that meet the volume
     int64_t samplesNominal = 0;    ///< samples those rays take at the step inside the box
     int64_t samplesEvaluated = 0;  ///< samples actually computed (after skipping)
+    /// Where ∇s/G came from: "packed" or "stencil" (dense), "vdb", or "none" (not needed).
+    std::string gradientLayout = "none";
+    uint64_t volumeBytes = 0;      ///< the volume's voxel arrays (DenseField::volumeBytes; 0 for VDB)
 };
 
 struct RenderResult {

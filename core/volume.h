@@ -78,8 +78,36 @@ inline double normaliseValue(double v, double lo, double hi)
 /// same L2 set), and the sets thrash (results/bench/README.md, "Packed-layout padding").
 std::array<int64_t, 3> packedStridesFor(const std::array<int64_t, 3>& dims);
 
-/// A dense volume: normalised values s as float (the fast path's input) and the
-/// native grid they came from (the float64 reference path's input).
+/// The voxels the fast path samples for s: a grid of native voxels (never Float64) and
+/// the value window as floats. s = (clamp(v, lo, hi) − lo) / range, NaN as lo.
+struct SampledVoxels {
+    const void* data = nullptr;
+    VoxelType type = VoxelType::Float32;
+    float lo = 0, hi = 1;
+    float range = 1;  ///< hi − lo; 1 when hi == lo (every s is then 0)
+};
+
+/// Where a dense volume's ∇s/G comes from (SPEC §2's gradient either way).
+enum class GradientLayout {
+    Packed,   ///< precomputed {s, ∇s/G} records, 16 bytes a voxel: the fast path
+    Stencil,  ///< central differences of the native voxels at sample time: no storage
+};
+const char* gradientLayoutName(GradientLayout layout);  ///< "packed", "stencil"
+
+/// How DenseField::computeGradients() picks the layout: forced, or packed when the volume
+/// and its packed records fit in the memory budget (bytes), else stencil.
+struct GradientPolicy {
+    enum class Choice { Auto, Packed, Stencil };
+    Choice choice = Choice::Auto;
+    uint64_t budgetBytes = 0;  ///< 0: defaultMemoryBudget()
+};
+
+/// The default memory budget: half of the machine's physical memory (the rest is left
+/// to the page cache, the images and whatever else runs).
+uint64_t defaultMemoryBudget();
+
+/// A dense volume: the native grid (the input of the fast path's values and of the
+/// float64 reference path) and, once computed, the packed {s, ∇s/G} layout.
 class DenseField {
 public:
     /// Normalises `raw` with the window (default: finite data range).
@@ -95,25 +123,51 @@ public:
         mStats.checksum = checksum;
     }
 
-    /// s per voxel, x fastest.
-    const VoxelArray& values() const { return mValues; }
+    /// What the fast path samples for s: the native grid's voxels, normalised after
+    /// interpolation. A float64 grid is converted once, at construction, to float32
+    /// normalised values (window [0, 1]; the same bits as float(normaliseValue(v))), as
+    /// the samplers have no float64 path; the reference path still reads the float64s.
+    const SampledVoxels& sampledVoxels() const { return mSampled; }
+    /// float(normaliseValue(v)) of the voxel at a linear index: s of SPEC §1 in float.
+    float normalisedValue(size_t index) const
+    {
+        return float(normaliseValue(mRaw->at(index), mStats.windowLo, mStats.windowHi));
+    }
+    /// A float copy of every voxel's s, x fastest (for measures and tests that need the
+    /// normalised volume itself; the renderer samples the native voxels instead).
+    VoxelArray normalisedValues() const;
 
-    /// Computes ∇s/G at every voxel centre (SPEC §2: numpy.gradient with edge_order=1,
-    /// divided by the largest |∇s|). Idempotent; call before rendering when a measure,
-    /// threshold, shading or mode needs g. Uses every core.
+    /// Makes ∇s/G available to the sampler (SPEC §2: numpy.gradient with edge_order=1,
+    /// divided by the largest |∇s|): computes G, and in the packed layout the records at
+    /// every voxel centre. The layout follows the policy (setGradientPolicy). Idempotent;
+    /// call before rendering when a measure, threshold, shading or mode needs g. Uses
+    /// every core.
     void computeGradients();
-    bool hasGradients() const { return !mValueGradients.empty(); }
+    bool hasGradients() const { return mHasGradients; }
+    void setGradientPolicy(const GradientPolicy& policy) { mPolicy = policy; }
+    const GradientPolicy& gradientPolicy() const { return mPolicy; }
+    /// The layout computeGradients() chose (Packed before it ran).
+    GradientLayout gradientLayout() const { return mLayout; }
+    /// The layout the policy picks for this volume.
+    GradientLayout chooseGradientLayout() const;
+    /// Bytes of the voxel arrays this field holds or maps: the native grid, a float64
+    /// grid's float32 copy, the packed records.
+    uint64_t volumeBytes() const;
+    /// Bytes the packed records of a grid of `dims` take.
+    static uint64_t packedBytesFor(const std::array<int64_t, 3>& dims);
     /// Records of 4 floats: s and the x, y, z components of ∇s / G, voxel (i, j, k) at
     /// record i + j·packedStrides()[1] + k·packedStrides()[2]; empty until
-    /// computeGradients(). Packed so that one sample's value and gradient come from eight
+    /// computeGradients(), and in the stencil layout. Packed so that one sample's value and gradient come from eight
     /// 16-byte loads (DenseSampler). The records between rows and slabs, and one after the
     /// last voxel, are zero.
     const VoxelArray& valueGradients() const { return mValueGradients; }
     /// Record strides of valueGradients() along x, y, z (packedStridesFor()).
     const std::array<int64_t, 3>& packedStrides() const { return mPackedStrides; }
-    /// Component c (0 = x) of ∇s/G at voxel (i, j, k).
+    /// Component c (0 = x) of ∇s/G at voxel (i, j, k), as the packed layout stores it (in
+    /// the stencil layout computed from the native voxels, with the same bits).
     float gradientComponent(int64_t i, int64_t j, int64_t k, int c) const
     {
+        if (mLayout == GradientLayout::Stencil) return stencilGradientComponent(i, j, k, c);
         return mValueGradients[size_t(4 * (i + j * mPackedStrides[1] + k * mPackedStrides[2]) + 1 + c)];
     }
     /// G of SPEC §2 (0 when the field is constant).
@@ -126,13 +180,19 @@ public:
     }
 
 private:
+    float stencilGradientComponent(int64_t i, int64_t j, int64_t k, int c) const;
+
     std::shared_ptr<const RawGrid> mRaw;
     VolumeGeometry mGeom;
     VolumeStats mStats;
-    VoxelArray mValues;
+    VoxelArray mConverted;  // float64 grids only: s as float32, what mSampled points to
+    SampledVoxels mSampled;
     VoxelArray mValueGradients;
     std::array<int64_t, 3> mPackedStrides = {1, 0, 0};
     double mGradientMax = 0;
+    bool mHasGradients = false;
+    GradientLayout mLayout = GradientLayout::Packed;
+    GradientPolicy mPolicy;
 };
 
 /// A loaded volume: exactly one of `dense` and `vdb` is set.
@@ -153,6 +213,11 @@ struct Volume {
 private:
     bool mMacroHasGradients = false;
 };
+
+/// A memory size as `volume.memory_budget` and `--memory-budget` take it: bytes ("123"),
+/// binary units ("512MiB", "8GiB", "8G"), or a percentage of `physical` bytes ("40%").
+/// nullopt when the text is none of these or not at least one byte.
+std::optional<uint64_t> parseMemorySize(const std::string& text, uint64_t physical);
 
 /// Loads the volume described by the `volume` map of a render config (SPEC §8):
 /// a file (`path`: .raw, .nrrd/.nhdr, .vdb) or a built-in `generator`.

@@ -11,6 +11,7 @@
 #include "core/volume.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cctype>
 #include <cstdio>
 #include <filesystem>
@@ -48,6 +49,31 @@ void Volume::buildMacroGrid()
     if (macro && (mMacroHasGradients || !hasGradients())) return;
     macro = dense ? std::make_shared<const MacroGrid>(*dense) : std::make_shared<const MacroGrid>(*vdb);
     mMacroHasGradients = hasGradients();
+}
+
+std::optional<uint64_t> parseMemorySize(const std::string& text, uint64_t physical)
+{
+    size_t used = 0;
+    double x = 0;
+    try {
+        x = std::stod(text, &used);
+    } catch (const std::exception&) {
+        return std::nullopt;
+    }
+    std::string unit = text.substr(used);
+    unit.erase(0, unit.find_first_not_of(' '));
+    double scale = 0;
+    if (unit.empty() || unit == "B") scale = 1;
+    else if (unit == "%") scale = double(physical) / 100.0;
+    else {
+        static const std::pair<const char*, int> kUnits[] = {{"KiB", 10}, {"MiB", 20}, {"GiB", 30}, {"TiB", 40},
+                                                             {"K", 10},   {"M", 20},   {"G", 30},   {"T", 40}};
+        for (const auto& [name, shift] : kUnits)
+            if (unit == name) scale = std::ldexp(1.0, shift);
+    }
+    const double bytes = x * scale;
+    if (!(scale > 0) || !(bytes >= 1) || !(bytes < 1.8e19)) return std::nullopt;
+    return uint64_t(bytes);
 }
 
 namespace {
@@ -100,6 +126,8 @@ void rejectForeignKeys(ParamDict& v, Format format, const std::string& generator
         {"header_bytes", true, false, false, false, "raw files only"},
         {"grid", false, false, true, false, ".vdb files only"},
         {"size", false, false, false, true, "generators only"},
+        {"gradients", true, true, false, true, "dense volumes only (raw, NRRD, generators)"},
+        {"memory_budget", true, true, false, true, "dense volumes only (raw, NRRD, generators)"},
     };
     for (const auto& r : kRules) {
         const bool ok = format == Format::Raw ? r.raw
@@ -125,6 +153,26 @@ std::string lowercase(std::string s)
 {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     return s;
+}
+
+/// `volume.gradients` and `volume.memory_budget`: how a dense volume's gradients are laid out.
+GradientPolicy readGradientPolicy(ParamDict& v)
+{
+    GradientPolicy p;
+    const std::string layout = v.getChoice("gradients", "auto", {"auto", "packed", "stencil"});
+    p.choice = layout == "packed"    ? GradientPolicy::Choice::Packed
+               : layout == "stencil" ? GradientPolicy::Choice::Stencil
+                                     : GradientPolicy::Choice::Auto;
+    if (v.has("memory_budget")) {
+        const std::string text = v.getString("memory_budget", "");
+        const auto bytes = parseMemorySize(text, defaultMemoryBudget() * 2);
+        if (!bytes)
+            throw v.error("memory_budget", "\"" + text +
+                                               "\" is not a memory size: expected bytes, or a positive number with "
+                                               "KiB, MiB, GiB or TiB, or a percentage of physical memory (\"40%\")");
+        p.budgetBytes = *bytes;
+    }
+    return p;
 }
 
 }  // namespace
@@ -194,9 +242,11 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
             const int header = v.getInt("header_bytes", 0);
             if (header < 0) throw v.error("header_bytes", "must be >= 0");
             layout.headerBytes = uint64_t(header);
-            grid = readRawFile(path, layout);
+            // Read, not mapped: a file's page-cache pages are 4 KiB, and sampling them
+            // rendered 2.5× slower than owned huge pages (results/bench/memory.md).
+            grid = readRawFile(path, layout, FileAccess::Read);
         } else {
-            NrrdVolume nrrd = readNrrd(path);
+            NrrdVolume nrrd = readNrrd(path, FileAccess::Read);
             grid = std::move(nrrd.grid);
             files = nrrd.files;
             if (!nrrd.note.empty()) source += " (" + nrrd.note + ")";
@@ -204,6 +254,7 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
         if (spacing) grid.spacing = *spacing;
         if (origin) grid.origin = *origin;
         vol.dense = std::make_shared<DenseField>(std::make_shared<const RawGrid>(std::move(grid)), window);
+        vol.dense->setGradientPolicy(readGradientPolicy(v));
         vol.dense->setSource(source, files.empty() ? std::string() : checksumFiles(files));
     }
 

@@ -2,6 +2,7 @@
 
 #include "core/vdb_field.h"
 #include "core/volume.h"
+#include "core/voxel_passes.h"
 
 #include <tbb/parallel_for.h>
 
@@ -13,7 +14,9 @@ VoxelField voxelValues(const Volume& volume)
     f.dims = volume.geometry().dims;
     const size_t n = size_t(f.dims[0] * f.dims[1] * f.dims[2]);
     if (volume.dense) {
-        f.values.assign(volume.dense->values().begin(), volume.dense->values().begin() + ptrdiff_t(n));
+        f.values.resize(n);
+        const VolumeStats& st = volume.dense->stats();
+        normaliseValues(volume.dense->raw(), st.windowLo, st.windowHi, f.values.data());
         return f;
     }
     f.values.resize(n);

@@ -35,8 +35,12 @@ Options:
   --set KEY=VALUE    override a config value; KEY is dotted, VALUE is YAML
                      (e.g. --set compositing.weights.depth=50); may repeat
   --stats FILE.json  also write render_ms, load_ms, threads, width, height, rays,
-                     samples_nominal, samples_evaluated
+                     samples_nominal, samples_evaluated, gradient_layout, volume_bytes
   --threads N        worker threads (default: every core); the image does not change
+  --memory-budget M  memory for a dense volume and its gradients (volume.memory_budget:
+                     bytes, 512MiB, 8GiB, or 40% of physical memory; default 50%): the
+                     packed gradient layout where it fits, else gradients from the
+                     voxels' stencil (volume.gradients: auto | packed | stencil)
   --data-root DIR    where `data:` volume paths point (default: $IBATM_DATA, else
                      ../shared/data beside the repository)
   --quiet            print nothing on success
@@ -80,6 +84,8 @@ RenderArgs parseArgs(const Args& args)
             } catch (const std::exception&) {
                 throw UsageError("--threads expects a positive integer, got \"" + n + "\"");
             }
+        } else if (a == "--memory-budget") {
+            r.overrides.push_back("volume.memory_budget=" + next("a memory size (e.g. 8GiB)"));
         } else if (a == "--data-root") {
             r.dataRoot = next("a folder");
         } else if (a == "--quiet") {

@@ -28,6 +28,8 @@ std::string statsJson(const RenderStats& s, double loadMs)
         .field("rays", s.rays)
         .field("samples_nominal", s.samplesNominal)
         .field("samples_evaluated", s.samplesEvaluated)
+        .field("gradient_layout", s.gradientLayout)
+        .field("volume_bytes", int64_t(s.volumeBytes))
         .endObject();
     return j.str() + "\n";
 }

@@ -9,7 +9,7 @@
 namespace ibatm {
 
 /// The stats as one JSON object (render_ms, load_ms, gradient_ms, skip_grid_ms, bind_ms, threads, width,
-/// height, rays, samples_nominal, samples_evaluated).
+/// height, rays, samples_nominal, samples_evaluated, gradient_layout, volume_bytes).
 std::string statsJson(const RenderStats& stats, double loadMs);
 
 /// @throw IoError when the file's folder does not exist or is not writable.

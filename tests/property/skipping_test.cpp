@@ -153,7 +153,7 @@ Volume paddedObject()
     Volume object = objectInEmptySpace(9, inner);
     const std::array<int64_t, 3> dims{64, 60, 68};
     const int64_t o[3] = {22, 21, 23};
-    const auto& v = object.dense->values();
+    const auto v = object.dense->normalisedValues();
     return test::makeVolume(
         dims,
         [&](int64_t i, int64_t j, int64_t k) {

@@ -15,6 +15,8 @@
 namespace ibatm {
 namespace {
 
+std::vector<float> floats(const VoxelArray& v) { return {v.begin(), v.end()}; }
+
 constexpr double kGradientTolerance = 1e-6;  // ∇s/G stored as float
 constexpr double kValueTolerance = 1e-7;     // s stored as float
 constexpr double kDoubleTolerance = 1e-15;   // s computed in double
@@ -132,7 +134,7 @@ TEST(DenseFieldTest, GradientByHand)
     EXPECT_NEAR(g(6), 1.0, kGradientTolerance);
     for (size_t i : {1, 2, 4, 5, 7, 8}) EXPECT_EQ(g(i), 0.0f);
     // The packed layout carries s beside the gradient.
-    for (size_t v = 0; v < 3; ++v) EXPECT_EQ(f.valueGradients()[4 * v], f.values()[v]);
+    for (size_t v = 0; v < 3; ++v) EXPECT_EQ(f.valueGradients()[4 * v], f.normalisedValue(v));
     // Idempotent.
     const float* packed = f.valueGradients().data();
     f.computeGradients();
@@ -145,7 +147,7 @@ TEST(DenseFieldTest, ConstantFieldHasZeroValuesAndGradients)
     DenseField f(floatGrid({3, 3, 3}, std::vector<float>(27, 2.5f)), std::nullopt);
     EXPECT_EQ(f.stats().windowLo, 2.5);
     EXPECT_EQ(f.stats().windowHi, 2.5);
-    for (float s : f.values()) EXPECT_EQ(s, 0.0f);  // hi == lo gives s = 0
+    for (float s : f.normalisedValues()) EXPECT_EQ(s, 0.0f);  // hi == lo gives s = 0
     f.computeGradients();
     EXPECT_EQ(f.gradientMax(), 0.0);
     for (float c : f.valueGradients()) EXPECT_EQ(c, 0.0f);
@@ -176,7 +178,7 @@ TEST(DenseFieldTest, WindowFromFiniteDataAndNonFiniteRules)
     EXPECT_EQ(st.dataMin, -2.0);
     EXPECT_EQ(st.dataMax, 6.0);
     EXPECT_TRUE(st.windowFromData);
-    const auto& s = f.values();
+    const auto s = f.normalisedValues();
     EXPECT_EQ(s[0], 0.0f);  // NaN
     EXPECT_EQ(s[1], 1.0f);  // +Inf
     EXPECT_EQ(s[2], 0.0f);  // -Inf
@@ -192,7 +194,7 @@ TEST(DenseFieldTest, ConfiguredWindowClamps)
     EXPECT_FALSE(f.stats().windowFromData);
     EXPECT_EQ(f.stats().dataMin, 0.0);
     EXPECT_EQ(f.stats().dataMax, 30.0);
-    EXPECT_EQ(std::vector<float>(f.values().begin(), f.values().end()), (std::vector<float>{0, 0, 1, 1}));
+    EXPECT_EQ(floats(f.normalisedValues()), (std::vector<float>{0, 0, 1, 1}));
     EXPECT_THROW(DenseField(floatGrid({1, 1, 1}, {0}), std::array<double, 2>{1, 1}), ValueError);
 }
 
@@ -203,7 +205,7 @@ TEST(DenseFieldTest, AllNonFiniteGivesAnEmptyWindow)
     EXPECT_EQ(f.stats().nonFinite, 2u);
     EXPECT_EQ(f.stats().windowLo, 0.0);
     EXPECT_EQ(f.stats().windowHi, 0.0);
-    EXPECT_EQ(std::vector<float>(f.values().begin(), f.values().end()), (std::vector<float>{0, 1}));
+    EXPECT_EQ(floats(f.normalisedValues()), (std::vector<float>{0, 1}));
 }
 
 TEST(DenseFieldTest, IntegerTypesAndGeometry)
@@ -217,7 +219,7 @@ TEST(DenseFieldTest, IntegerTypesAndGeometry)
     g->data.resize(4);
     std::memcpy(g->data.data(), v, 4);
     DenseField f(g, std::nullopt);
-    EXPECT_EQ(std::vector<float>(f.values().begin(), f.values().end()), (std::vector<float>{0, 1}));
+    EXPECT_EQ(floats(f.normalisedValues()), (std::vector<float>{0, 1}));
     EXPECT_EQ(f.geometry().dims, g->dims);
     EXPECT_EQ(f.geometry().spacing, g->spacing);
     EXPECT_EQ(f.geometry().origin, g->origin);

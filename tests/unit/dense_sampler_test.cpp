@@ -53,7 +53,7 @@ double trilinear(const DenseField& f, double x, double y, double z, int channel 
         t[a] = c - double(i0[a]);
     }
     auto v = [&](int64_t i, int64_t j, int64_t k) {
-        return double(channel == 0 ? f.values()[size_t(i + d[0] * (j + d[1] * k))]
+        return double(channel == 0 ? f.normalisedValue(size_t(i + d[0] * (j + d[1] * k)))
                                    : f.gradientComponent(i, j, k, channel - 1));
     };
     double r = 0;

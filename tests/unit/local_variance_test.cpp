@@ -38,7 +38,7 @@ TEST(LocalVariance, MatchesABruteForceClippedWindow)
                     for (int64_t c = std::max<int64_t>(0, k - r); c <= std::min(dims[2] - 1, k + r); ++c)
                         for (int64_t b = std::max<int64_t>(0, j - r); b <= std::min(dims[1] - 1, j + r); ++b)
                             for (int64_t a = std::max<int64_t>(0, i - r); a <= std::min(dims[0] - 1, i + r); ++a) {
-                                const double s = vol.dense->values()[f.index(a, b, c)];
+                                const double s = vol.dense->normalisedValue(f.index(a, b, c));
                                 sum += s, sum2 += s * s, n += 1;
                             }
                     const double var = sum2 / n - (sum / n) * (sum / n);

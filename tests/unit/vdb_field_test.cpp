@@ -141,7 +141,7 @@ void compareWithDense(unsigned seed)
 
     std::mt19937 rng(seed + 100);
     std::uniform_real_distribution<double> ux(0, double(d[0] - 1)), uy(0, double(d[1] - 1)), uz(0, double(d[2] - 1));
-    const auto& values = dense.values();
+    const auto values = dense.normalisedValues();
     for (int t = 0; t < 500; ++t) {
         // Every 10th point sits on a voxel centre or the box's far faces.
         double x = ux(rng), y = uy(rng), z = uz(rng);

@@ -12,6 +12,8 @@
 namespace ibatm {
 namespace {
 
+std::vector<float> floats(const VoxelArray& v) { return {v.begin(), v.end()}; }
+
 using test::contains;
 using test::encode;
 
@@ -48,7 +50,7 @@ TEST_F(VolumeLoaderTest, RawFileWithAllKeys)
     EXPECT_EQ(vol.geometry().dims, (std::array<int64_t, 3>{2, 2, 1}));
     EXPECT_EQ(vol.geometry().spacing, (std::array<double, 3>{0.5, 2, 1}));
     EXPECT_EQ(vol.geometry().origin, (std::array<double, 3>{1, 2, 3}));
-    EXPECT_EQ(std::vector<float>(vol.dense->values().begin(), vol.dense->values().end()), (std::vector<float>{0, 0, 0.5f, 1}));
+    EXPECT_EQ(floats(vol.dense->normalisedValues()), (std::vector<float>{0, 0, 0.5f, 1}));
     const VolumeStats& st = vol.stats();
     EXPECT_FALSE(st.windowFromData);
     EXPECT_EQ(st.dataMax, 400.0);
@@ -124,7 +126,7 @@ TEST_F(VolumeLoaderTest, GeneratorsLoadWithConfigSpacing)
     ASSERT_TRUE(vol.dense);
     EXPECT_EQ(vol.geometry().dims, (std::array<int64_t, 3>{5, 5, 5}));
     EXPECT_EQ(vol.geometry().spacing, (std::array<double, 3>{1, 2, 3}));
-    EXPECT_NEAR(vol.dense->values()[vol.dense->raw().linearIndex(2, 2, 2)], 1.0, kValueTolerance);
+    EXPECT_NEAR(vol.dense->normalisedValue(vol.dense->raw().linearIndex(2, 2, 2)), 1.0, kValueTolerance);
     EXPECT_TRUE(vol.stats().checksum.empty());
     EXPECT_TRUE(contains(vol.stats().source, "generator sphere 5x5x5")) << vol.stats().source;
     // The resolved config states the geometry in use.
@@ -140,7 +142,7 @@ TEST_F(VolumeLoaderTest, NrrdSpacingCanBeOverridden)
     mDir.write("v.nrrd", bytes);
     Volume vol = load("{path: v.nrrd}");
     EXPECT_EQ(vol.geometry().spacing, (std::array<double, 3>{3, 4, 5}));
-    EXPECT_EQ(std::vector<float>(vol.dense->values().begin(), vol.dense->values().end()), (std::vector<float>{0, 1}));
+    EXPECT_EQ(floats(vol.dense->normalisedValues()), (std::vector<float>{0, 1}));
     vol = load("{path: v.nrrd, spacing: [1, 1, 1]}");
     EXPECT_EQ(vol.geometry().spacing, (std::array<double, 3>{1, 1, 1}));
     vol.computeGradients();
