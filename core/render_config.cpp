@@ -104,7 +104,11 @@ Shading parseShading(ParamDict& s)
     sh.diffuse = s.getDouble("diffuse", sh.diffuse);
     sh.specular = s.getDouble("specular", sh.specular);
     sh.shininess = s.getDouble("shininess", sh.shininess);
-    for (const char* k : {"ambient", "diffuse", "specular"}) requireRange(s, k, s.getDouble(k, 0), 0, 1e3);
+    // Checked on the values read: reading a key again with another default would
+    // record that default in the resolved config (ambient 0 instead of 0.3).
+    requireRange(s, "ambient", sh.ambient, 0, 1e3);
+    requireRange(s, "diffuse", sh.diffuse, 0, 1e3);
+    requireRange(s, "specular", sh.specular, 0, 1e3);
     requireRange(s, "shininess", sh.shininess, 0, 1e4);
     return sh;
 }

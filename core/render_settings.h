@@ -6,6 +6,8 @@
 #include "core/measure.h"
 #include "core/transfer_function.h"
 
+#include <atomic>
+#include <cstdint>
 #include <memory>
 #include <string>
 #include <vector>
@@ -38,6 +40,16 @@ struct ToneMapSettings {
     double brightness = 1, contrast = 1, gamma = 1;
 };
 
+/// A render a newer request may supersede (the explorer): it is cancelled once
+/// `*generation` no longer equals `expected`. renderTiles() then skips the tiles not yet
+/// begun, so the image is incomplete and must be discarded. Unset, it costs one branch
+/// per tile and changes nothing.
+struct CancelFlag {
+    const std::atomic<uint64_t>* generation = nullptr;
+    uint64_t expected = 0;
+    bool raised() const { return generation && generation->load(std::memory_order_relaxed) != expected; }
+};
+
 struct RenderSettings {
     CameraSettings camera;
     SamplingSettings sampling;
@@ -49,6 +61,7 @@ struct RenderSettings {
     int tileSize = 16;    ///< pixels per tile side (any value gives the same image)
     int threads = 0;      ///< 0 = every core
     bool skipping = true; ///< early ray termination where exact
+    CancelFlag cancel;    ///< checked before each tile; unset by default
 };
 
 /// The active measures sorted by name: Σ w·δ is summed in this order, so the image

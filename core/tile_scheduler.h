@@ -31,7 +31,8 @@ template <int n>
 inline constexpr int kPacketSide = n >= 16 ? 4 : n >= 4 ? 2 : 1;
 
 /// `makeKernel()` makes one kernel per tile; `kernel.renderPacket(rays, n, out)` (or
-/// `kernel.renderRay(ray, out[4])`) returns the samples it evaluated.
+/// `kernel.renderRay(ray, out[4])`) returns the samples it evaluated. A raised
+/// settings.cancel skips the tiles not yet begun (the image is then incomplete).
 template <class MakeKernel>
 inline RenderResult renderTiles(const Camera& camera, const RenderSettings& settings, MakeKernel makeKernel)
 {
@@ -50,6 +51,7 @@ inline RenderResult renderTiles(const Camera& camera, const RenderSettings& sett
         tbb::parallel_for(
             tbb::blocked_range2d<int>(0, h, tile, 0, w, tile),
             [&](const tbb::blocked_range2d<int>& r) {
+                if (settings.cancel.raised()) return;  // superseded: the caller discards the image
                 auto kernel = makeKernel();
                 int64_t nRays = 0, nNominal = 0, nEvaluated = 0;
                 auto pixel = [&](int x, int y) { return &result.image.pixels[(size_t(y) * size_t(w) + size_t(x)) * 4]; };

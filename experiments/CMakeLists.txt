@@ -12,8 +12,10 @@ string(STRIP "${CMAKE_CXX_FLAGS} ${CMAKE_CXX_FLAGS_${IBATM_BUILD_TYPE_UPPER}}" I
 set_source_files_properties(provenance.cpp PROPERTIES COMPILE_DEFINITIONS
   "IBATM_BUILD_TYPE=\"${CMAKE_BUILD_TYPE}\";IBATM_CXX_FLAGS=\"${IBATM_CONFIG_FLAGS} -std=c++${CMAKE_CXX_STANDARD} $<JOIN:$<TARGET_PROPERTY:ibatm_options,INTERFACE_COMPILE_OPTIONS>, >\";IBATM_YAML_CPP_VERSION=\"${yaml-cpp_VERSION}\";IBATM_SOURCE_DIR=\"${PROJECT_SOURCE_DIR}\"")
 
+add_subdirectory(explorer)
+
 add_executable(ibatm main.cpp)
-target_link_libraries(ibatm PRIVATE ibatm_experiments ibatm_warnings)
+target_link_libraries(ibatm PRIVATE ibatm_experiments ibatm_explorer ibatm_warnings)
 # The binary lands at build/ibatm so that README commands stay short.
 set_target_properties(ibatm PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

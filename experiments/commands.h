@@ -16,6 +16,7 @@ int runRenderCommand(const Args& args);    ///< ibatm render CONFIG [--set K=V].
 int runMeasuresCommand(const Args& args);  ///< ibatm measures
 int runCompareCommand(const Args& args);   ///< ibatm compare A B [--json] [--error-map OUT]
 int runRunCommand(const Args& args);       ///< ibatm run EXPERIMENT [--set K=V]... [--only P] [--jobs N]
+int runExploreCommand(const Args& args);   ///< ibatm explore CONFIG [--port N] [--host H] [--save-dir DIR]
 
 /// The top-level usage text (ibatm --help).
 std::string mainUsage();

@@ -23,6 +23,7 @@ int main(int argc, char** argv)
         {"measures", runMeasuresCommand},
         {"compare", runCompareCommand},
         {"run", runRunCommand},
+        {"explore", runExploreCommand},
     };
     const auto it = commands.find(all[0]);
     try {

@@ -10,6 +10,7 @@ Usage:
   ibatm render CONFIG.yaml [--set KEY=VALUE]... [--stats FILE.json] [--threads N]
   ibatm compare A B [--json] [--error-map OUT.png]
   ibatm run EXPERIMENT.yaml [--set KEY=VALUE]... [--only PATTERN] [--jobs N] [--data-root DIR]
+  ibatm explore CONFIG.yaml [--port N] [--host H] [--save-dir DIR]
   ibatm measures
   ibatm --help | ibatm COMMAND --help
 
@@ -17,6 +18,7 @@ Commands:
   render     render one config (SPEC §8) to HDR EXR and tone-mapped PNG
   compare    print image metrics (MSE, RMSE, max abs error, PSNR, SSIM, MS-SSIM, FLIP)
   run        render an experiment's variants into results/<experiment>/ (resumable)
+  explore    serve a page to explore a config's volume with sliders (paper §6)
   measures   list the registered importance measures
 
 Exit codes:
