@@ -11,6 +11,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-skimage python3-matplotlib python3-openimageio
   fonts-dejavu-core   # montage captions: OpenImageIO's render_text needs a TrueType font
+  libcpp-httplib-dev nlohmann-json3-dev            # ibatm explore: its HTTP server and JSON
+  chromium chromium-driver python3-selenium        # tests/browser: the explorer page in headless Chromium
 )
 
 missing=()

@@ -60,3 +60,11 @@ endif()
 
 # The lane-sampler test compares paths bit for bit: build it as renderer.cpp is built.
 set_source_files_properties(unit/dense_sampler_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
+# `ibatm explore`: its HTTP API (label explorer) and its page in headless Chromium
+# (label browser; skipped when Chromium or Selenium is missing).
+if(IBATM_SYSTEM_PYTHON)
+  add_test(NAME explorer.api
+    COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/explorer/api_test.py $<TARGET_FILE:ibatm>)
+  set_tests_properties(explorer.api PROPERTIES LABELS explorer TIMEOUT 300)
+endif()
