@@ -69,7 +69,10 @@ public:
         const bool hasStructures = p.has("structures"), hasRange = p.has("range");
         if (hasStructures && !mLabels) throw p.error("structures", "needs a label volume (labels)");
         if (hasStructures && hasRange) throw p.error("range", "give either structures or range, not both");
-        for (const int64_t v : p.getInts("structures", {})) mStructures.insert(v);
+        // Read only when given: a default recorded in the resolved config (`structures: []`)
+        // would make that config fail here when read again.
+        if (hasStructures)
+            for (const int64_t v : p.getInts("structures", {})) mStructures.insert(v);
         mUseRange = hasRange || !mLabels;
         if (mUseRange) {
             const auto r = p.getDoubles("range", {0.5, 1.0}, 2);

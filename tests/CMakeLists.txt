@@ -67,4 +67,7 @@ if(IBATM_SYSTEM_PYTHON)
   add_test(NAME explorer.api
     COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/explorer/api_test.py $<TARGET_FILE:ibatm>)
   set_tests_properties(explorer.api PROPERTIES LABELS explorer TIMEOUT 300)
+  add_test(NAME browser.explorer_page
+    COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/explorer_browser_test.py $<TARGET_FILE:ibatm>)
+  set_tests_properties(browser.explorer_page PROPERTIES LABELS browser TIMEOUT 300)
 endif()
