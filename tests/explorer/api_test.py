@@ -141,6 +141,29 @@ class ApiTest(unittest.TestCase):
                              cwd=self.work, capture_output=True, text=True)
         self.assertEqual(run.returncode, 0, run.stdout + run.stderr)
 
+    def test_neighbourhood_thumbnails(self):
+        state = {"compositing.weights.max_gradient": 0.5, "camera.width": 64, "camera.height": 48}
+        status, h, body = self.server.request("/api/neighbourhood", {"set": state, "size": 32})
+        self.assertEqual(status, 200)
+        labels = json.loads(h["X-Ibatm-Thumbs"])
+        info = json.loads(self.server.request("/api/info")[2])
+        available = [m["name"] for m in info["measures"] if m["available"]]
+        self.assertEqual([t["measure"] for t in labels], [n for n in available for _ in (0, 1)])
+        offset = 0
+        for t in labels:
+            self.assertEqual((t["width"], t["height"]), (32, 24))
+            thumb = body[offset:offset + 32 * 24 * 3]
+            offset += len(thumb)
+            one = dict(state, **{"compositing.weights." + t["measure"]: t["weight"]})
+            _, _, alone = self.server.render(one, preview=2)
+            # The batch is within 1e-6 of each separate render: at most one step of 8 bits.
+            self.assertLessEqual(max(abs(a - b) for a, b in zip(thumb, alone)), 1, t)
+        self.assertEqual(offset, len(body))
+        grad = [t for t in labels if t["measure"] == "max_gradient"]
+        self.assertEqual([t["weight"] for t in grad], [0.25, 0.75])
+        status, h, body = self.server.request("/api/neighbourhood", {"set": {"compositing.mode": "dvr"}})
+        self.assertEqual((status, json.loads(h["X-Ibatm-Thumbs"]), body), (200, [], b""))
+
     def test_concurrent_requests(self):
         states = [{"camera.azimuth": a, "compositing.weights.max_gradient": a / 100} for a in range(0, 80, 10)]
         reference = {}
@@ -225,7 +248,7 @@ class ApiTest(unittest.TestCase):
                     msg = rng.choice([[], 1, "s", None, {"set": []}, {"set": "x"}])
                 body = json.dumps(msg).encode()
             path = rng.choice(paths)
-            method = rng.choice(["POST", "POST", "POST", "GET", "PUT", "DELETE"])
+            method = "POST" if rng.random() < 0.85 else rng.choice(["GET", "PUT", "DELETE", "PATCH"])
             try:
                 status, _, _ = self.server.request(path, body if method != "GET" else None, method=method, timeout=30)
             except Exception as e:  # noqa: BLE001 - a refused or reset connection is a failure

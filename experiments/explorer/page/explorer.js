@@ -170,6 +170,7 @@ function requestFrame(seq, preview) {
         samples: Number(res.headers.get('X-Ibatm-Samples')), nominal: Number(res.headers.get('X-Ibatm-Samples-Nominal'))};
       const bytes = new Uint8Array(await res.arrayBuffer());
       if (seq !== ibatm.seq) return;  // a newer input came while this was on its way
+      if (preview > 1) requestFrame(seq, 1);  // the full frame renders while this one is drawn
       draw(bytes, w, h);
       requestAnimationFrame(() => {
         if (seq !== ibatm.seq) return;
@@ -179,8 +180,7 @@ function requestFrame(seq, preview) {
         ibatm.shown = seq;
         showStats(stats, w, h, preview);
         showError('');
-        if (preview > 1) requestFrame(seq, 1);
-        else { ibatm.fullFrames++; ibatm.ready = true; requestNeighbourhood(seq); }
+        if (preview === 1) { ibatm.fullFrames++; ibatm.ready = true; requestNeighbourhood(seq); }
       });
     })
     .catch((e) => { if (e.name !== 'AbortError' && seq === ibatm.seq) showError(String(e)); });
@@ -219,7 +219,7 @@ function requestNeighbourhood(seq) {
   const box = $('neighbourhood');
   if (state['compositing.mode'] !== 'ibatm') { box.textContent = 'weights act in ibatm mode'; return; }
   const ctl = thumbRequest = new AbortController();
-  fetch('/api/neighbourhood', {method: 'POST', headers, signal: ctl.signal, body: JSON.stringify({set: state, size: 96})})
+  fetch('/api/neighbourhood', {method: 'POST', headers, signal: ctl.signal, body: JSON.stringify({set: state, size: 80})})
     .then(async (res) => {
       if (res.status === 204 || !res.ok) return;
       const labels = JSON.parse(res.headers.get('X-Ibatm-Thumbs'));
@@ -228,21 +228,23 @@ function requestNeighbourhood(seq) {
       box.textContent = '';
       let offset = 0;
       for (let i = 0; i < labels.length; i += 2) {
-        const name = document.createElement('span');
+        const cell = document.createElement('div');
+        const name = document.createElement('div');
         name.textContent = labels[i].measure;
-        box.appendChild(name);
+        cell.appendChild(name);
         for (const t of [labels[i], labels[i + 1]]) {
           const c = document.createElement('canvas');
           c.width = t.width; c.height = t.height;
-          c.title = `${t.measure} = ${round(t.weight)} (click to go there)`;
+          c.title = `${t.measure} ${t.sign < 0 ? 'down' : 'up'} to ${round(t.weight)} (click to go there)`;
           const ctx = c.getContext('2d'), img = ctx.createImageData(t.width, t.height);
           for (let p = 0; p < t.width * t.height; ++p, offset += 3) {
             img.data.set([bytes[offset], bytes[offset + 1], bytes[offset + 2], 255], 4 * p);
           }
           ctx.putImageData(img, 0, 0);
           c.addEventListener('click', () => { state['compositing.weights.' + t.measure] = round(t.weight); changed(); });
-          box.appendChild(c);
+          cell.appendChild(c);
         }
+        box.appendChild(cell);
       }
       ibatm.thumbnails = labels.length;
     })
