@@ -51,7 +51,7 @@ def skip_reason():
 def start_browser():
     opts = webdriver.ChromeOptions()
     opts.binary_location = CHROMIUM
-    for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--window-size=1300,1000",
+    for a in ("--headless=new", "--no-sandbox", "--disable-dev-shm-usage", "--window-size=1200,1100",
               "--disable-gpu", "--force-color-profile=srgb"):
         opts.add_argument(a)
     opts.set_capability("goog:loggingPrefs", {"browser": "ALL"})
@@ -129,13 +129,26 @@ def check_page(ibatm, screenshot):
         thresholded = frame_rgb(driver)
         assert thresholded != weighted, "the intensity threshold did not change the frame"
 
+        # Rapid inputs: older frames are superseded, none is shown after a newer input,
+        # and the last frame is the server's render of the last state.
+        shown_before = len(driver.execute_script("return window.ibatm.timings"))
+        for p in range(300, 700, 20):
+            last = move_slider(driver, "compositing.weights.max_gradient", p)
+            time.sleep(0.01)
+        wait_full(driver, last)
+        seqs = [t["seq"] for t in driver.execute_script("return window.ibatm.timings")[shown_before:]]
+        assert seqs == sorted(seqs), f"a frame was shown after a newer one: {seqs}"
+        status, _, expected = server.render(driver.execute_script("return window.ibatm.state()"))
+        assert status == 200 and frame_rgb(driver) == expected, "the last frame is not the last state's"
+        weighted = frame_rgb(driver)
+
         frame = driver.find_element(By.ID, "frame")
         before = driver.execute_script("return window.ibatm.seq")
         ActionChains(driver).move_to_element(frame).click_and_hold().move_by_offset(40, 15).release().perform()
         wait(driver, f"return window.ibatm.seq > {before}", what="the drag")
         wait_full(driver)
         dragged = frame_rgb(driver)
-        assert dragged != thresholded, "dragging did not turn the camera"
+        assert dragged != weighted, "dragging did not turn the camera"
         before = driver.execute_script("return window.ibatm.seq")
         driver.execute_script("document.getElementById('frame').dispatchEvent("
                               "new WheelEvent('wheel', {deltaY: -200, bubbles: true, cancelable: true}))")

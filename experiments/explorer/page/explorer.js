@@ -219,7 +219,7 @@ function requestNeighbourhood(seq) {
   const box = $('neighbourhood');
   if (state['compositing.mode'] !== 'ibatm') { box.textContent = 'weights act in ibatm mode'; return; }
   const ctl = thumbRequest = new AbortController();
-  fetch('/api/neighbourhood', {method: 'POST', headers, signal: ctl.signal, body: JSON.stringify({set: state, size: 80})})
+  fetch('/api/neighbourhood', {method: 'POST', headers, signal: ctl.signal, body: JSON.stringify({set: state, size: 72})})
     .then(async (res) => {
       if (res.status === 204 || !res.ok) return;
       const labels = JSON.parse(res.headers.get('X-Ibatm-Thumbs'));
