@@ -25,9 +25,9 @@
 namespace ibatm {
 
 /// The most pixels one request may render, and the most samples (pixels × the
-/// nominal samples of the longest ray).
+/// nominal samples of the longest ray: 4e9 is a minute at the slowest host rates seen).
 inline constexpr long long kExploreMaxPixels = 4096LL * 4096LL;
-inline constexpr double kExploreMaxSamples = 2e10;
+inline constexpr double kExploreMaxSamples = 4e9;
 
 /// One request's parameters, parsed and checked.
 struct ExploreFrame {
