@@ -6,7 +6,8 @@ add_library(ibatm::core ALIAS ibatm_core)
 target_include_directories(ibatm_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ibatm_core
   PUBLIC OpenVDB::openvdb TBB::tbb OpenImageIO::OpenImageIO yaml-cpp Eigen3::Eigen ibatm_options
-  PRIVATE ZLIB::ZLIB ${CMAKE_DL_LIBS} ibatm_warnings)
+  PRIVATE ZLIB::ZLIB ${XXHASH_LIBRARY} ${CMAKE_DL_LIBS} ibatm_warnings)
+target_include_directories(ibatm_core SYSTEM PUBLIC ${XXHASH_INCLUDE_DIR})
 
 # What a run-time measure plugin compiles against (core/plugin_api.h): the headers and
 # C++20, no library. The plugin's calls into ibatm bind to the symbols that the ibatm
@@ -28,5 +29,7 @@ target_compile_options(ibatm_plugin_api INTERFACE -fopenmp-simd -ffp-contract=of
 # alignment; metrics must give the same bits on every run (STYLE.md §9).
 # The same holds for the render kernel, whose invariants (all weights 0 = the dvr bits,
 # MIDA at γ = −1 = dvr) compare different code paths bit for bit.
+# The voxel passes must give the bits of SPEC §2's per-voxel formula whichever of their
+# loops the vectoriser takes, and their intrinsics never contract.
 set_source_files_properties(flip.cpp image_filter.cpp image_metrics.cpp ssim.cpp renderer.cpp
-  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  voxel_passes.cpp cell_ranges.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
