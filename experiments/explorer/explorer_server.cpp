@@ -4,6 +4,7 @@
 #include "core/image_io.h"
 #include "core/tonemap.h"
 #include "experiments/explorer/explorer_page.h"
+#include "experiments/explorer/hangup_watch.h"
 
 #include <httplib.h>
 
@@ -178,16 +179,19 @@ void ExplorerServer::routes()
         ExploreFrame frame = mSession.parse(setOf(body));
         const int preview = intField(body, "preview", 1, 1, 16);
         scaleDown(frame.settings.camera, preview);
+        std::atomic<uint64_t> stop{0};
+        frame.settings.cancel = {&stop, 0};
         const uint64_t ticket = mGate.ticket();
         mThumbGate.ticket();  // a moving view makes the thumbnails of the old one moot
-        frame.settings.cancel = mGate.flag(ticket);
         RenderResult r;
         {
-            const std::lock_guard lock(mGate.lock());
+            const std::lock_guard lock(mRenderLock);
+            const RenderGate::Active active(mGate, stop);
             if (!mGate.current(ticket)) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+            const HangupWatch watch(req.remote_addr, req.remote_port, req.local_port, stop);
             r = mSession.render(frame);
         }
-        if (frame.settings.cancel.raised()) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+        if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
         std::string bytes;
         appendRgb8(display(r, frame.settings), bytes);
         const auto& s = r.stats;
@@ -227,15 +231,18 @@ void ExplorerServer::routes()
                 }
             }
         }
+        std::atomic<uint64_t> stop{0};
+        for (auto& f : frames) f.settings.cancel = {&stop, 0};
         const uint64_t ticket = mThumbGate.ticket();
-        for (auto& f : frames) f.settings.cancel = mThumbGate.flag(ticket);
         std::vector<RenderResult> results;
         {
-            const std::lock_guard lock(mGate.lock());
+            const std::lock_guard lock(mRenderLock);
+            const RenderGate::Active active(mThumbGate, stop);
             if (!mThumbGate.current(ticket)) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+            const HangupWatch watch(req.remote_addr, req.remote_port, req.local_port, stop);
             results = mSession.renderMany(frames);
         }
-        if (!mThumbGate.current(ticket)) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+        if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
         std::string bytes;
         for (size_t i = 0; i < results.size(); ++i) appendRgb8(display(results[i], frames[i].settings), bytes);
         res.set_header("X-Ibatm-Thumbs", labels.dump());
@@ -266,12 +273,16 @@ void ExplorerServer::routes()
     http.Post("/api/export", guarded([this](const httplib::Request& req, httplib::Response& res) {
         const json body = requestBody(req);
         const std::string name = stringField(body, "name");
-        const ExploreFrame frame = mSession.parse(setOf(body));
+        ExploreFrame frame = mSession.parse(setOf(body));
+        std::atomic<uint64_t> stop{0};  // raised only when the client hangs up: no files then
+        frame.settings.cancel = {&stop, 0};
         RenderResult r;
         {
-            const std::lock_guard lock(mGate.lock());
+            const std::lock_guard lock(mRenderLock);
+            const HangupWatch watch(req.remote_addr, req.remote_port, req.local_port, stop);
             r = mSession.render(frame);
         }
+        if (stop.load() != 0) throw HttpError{kStatusSuperseded, "the client hung up"};
         const std::string exr = mFolder.path(name, ".exr"), png = mFolder.path(name, ".png");
         const std::lock_guard lock(mWriteLock);
         OutputBatch batch;

@@ -13,6 +13,8 @@
 ///   `POST /api/export {name, set}` → files in the save folder.
 /// A bad parameter is 400 with `{"error": message}`, the message `ibatm render` prints.
 /// With a token every request needs it (`?token=` or the X-Ibatm-Token header), else 403.
+/// A render stops between tiles when a newer request supersedes it or its client hangs
+/// up (hangup_watch.h); bodies, image sizes and sample counts are limited.
 #pragma once
 
 #include "experiments/explorer/explorer_session.h"
@@ -59,6 +61,7 @@ private:
     nlohmann::json mInfo;   ///< the session's info(), made once
     RenderGate mGate;
     RenderGate mThumbGate;  ///< thumbnails: superseded by any frame or newer thumbnails
+    std::mutex mRenderLock; ///< one render at a time: the session's volume is shared
     std::mutex mWriteLock;  ///< one write into the save folder at a time
     std::unique_ptr<httplib::Server> mHttp;
 };

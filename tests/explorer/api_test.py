@@ -209,14 +209,25 @@ class ApiTest(unittest.TestCase):
         self.assertLess(result["slow"][1], alone)
 
     def test_client_that_disconnects(self):
-        body = json.dumps({"set": {"camera.width": 512, "camera.height": 512, "sampling.step": 0.2}}).encode()
-        for _ in range(3):
-            s = socket.create_connection(("127.0.0.1", self.server.port))
-            s.sendall(b"POST /api/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
-                      b"Content-Length: " + str(len(body)).encode() + b"\r\n\r\n" + body)
-            s.close()
-        status, _, _ = self.server.render({"camera.azimuth": 7})
+        slow = {"camera.width": 512, "camera.height": 512, "sampling.step": 0.2, "camera.azimuth": 1}
+        start = time.time()
+        self.assertEqual(self.server.render(slow)[0], 200)
+        alone = time.time() - start
+        body = json.dumps({"set": slow}).encode()
+        s = socket.create_connection(("127.0.0.1", self.server.port))
+        s.sendall(b"POST /api/render HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n"
+                  b"Content-Length: " + str(len(body)).encode() + b"\r\n\r\n" + body)
+        time.sleep(min(0.2, alone / 4))
+        s.close()
+        # An export supersedes nothing but waits for the render lock: it is quick only
+        # when the hung-up client's render stopped.
+        start = time.time()
+        status, _, _ = self.server.request("/api/export", {"name": "after_hangup", "set": {"camera.width": 8,
+                                                                                          "camera.height": 8}})
+        waited = time.time() - start
         self.assertEqual(status, 200)
+        print(f"hang-up: a {alone * 1e3:.0f} ms frame, the next render waited {waited * 1e3:.0f} ms", flush=True)
+        self.assertLess(waited, alone * 0.75)
 
     def test_random_malformed_requests(self):
         rng = random.Random(18)
