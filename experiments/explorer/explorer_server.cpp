@@ -150,6 +150,12 @@ void ExplorerServer::stop() { mHttp->stop(); }
 void ExplorerServer::routes()
 {
     httplib::Server& http = *mHttp;
+    // SO_REUSEADDR only: cpp-httplib's default also sets SO_REUSEPORT, with which a
+    // second explorer binds the same port and the kernel splits requests between them.
+    http.set_socket_options([](socket_t sock) {
+        const int yes = 1;
+        ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    });
     http.set_payload_max_length(mOptions.maxBody);
     http.set_read_timeout(5, 0);
     http.set_write_timeout(5, 0);

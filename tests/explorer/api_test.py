@@ -208,6 +208,12 @@ class ApiTest(unittest.TestCase):
         print(f"superseding: a {alone * 1e3:.0f} ms frame stopped after {result['slow'][1] * 1e3:.0f} ms", flush=True)
         self.assertLess(result["slow"][1], alone)
 
+    def test_port_in_use(self):
+        r = subprocess.run([IBATM, "explore", self.config, "--port", str(self.server.port), "--save-dir", self.saves],
+                           capture_output=True, text=True, timeout=120)
+        self.assertEqual(r.returncode, 4, r.stdout + r.stderr)
+        self.assertIn("cannot listen there", r.stderr)
+
     def test_client_that_disconnects(self):
         slow = {"camera.width": 512, "camera.height": 512, "sampling.step": 0.2, "camera.azimuth": 1}
         start = time.time()
