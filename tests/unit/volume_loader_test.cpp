@@ -110,6 +110,27 @@ TEST_F(VolumeLoaderTest, CommonKeysAreValidated)
     EXPECT_TRUE(contains(configError("{" + base + "colour: red}"), "volume.colour"));  // unknown key
 }
 
+TEST_F(VolumeLoaderTest, GradientLayoutAndMemoryBudget)
+{
+    const uint64_t gib = uint64_t(1) << 30;
+    Volume vol = load("{generator: sphere, size: 5, radius: 1, gradients: stencil, memory_budget: 2GiB}");
+    EXPECT_EQ(vol.dense->gradientPolicy().choice, GradientPolicy::Choice::Stencil);
+    EXPECT_EQ(vol.dense->gradientPolicy().budgetBytes, 2 * gib);
+    vol = load("{generator: sphere, size: 5, radius: 1}");
+    EXPECT_EQ(vol.dense->gradientPolicy().choice, GradientPolicy::Choice::Auto);
+    EXPECT_EQ(vol.dense->gradientPolicy().budgetBytes, 0u);  // defaultMemoryBudget()
+    EXPECT_EQ(parseMemorySize("512MiB", gib), uint64_t(512) << 20);
+    EXPECT_EQ(parseMemorySize("1000", gib), 1000u);
+    EXPECT_EQ(parseMemorySize("25%", 4 * gib), gib);
+    EXPECT_EQ(parseMemorySize("1.5G", gib), 3 * gib / 2);
+    for (const char* bad : {"lots", "-1GiB", "0", "12 parsecs", ""}) EXPECT_FALSE(parseMemorySize(bad, gib)) << bad;
+    std::string msg = configError("{generator: sphere, size: 5, radius: 1, memory_budget: lots}");
+    EXPECT_TRUE(contains(msg, "cfg.yaml")) << msg;
+    EXPECT_TRUE(contains(msg, "volume.memory_budget")) << msg;
+    msg = configError("{generator: sphere, size: 5, radius: 1, gradients: fast}");
+    EXPECT_TRUE(contains(msg, "volume.gradients")) << msg;
+}
+
 TEST_F(VolumeLoaderTest, SourceChoiceAndExtensions)
 {
     EXPECT_TRUE(contains(configError("{}"), "volume.path"));
