@@ -8,6 +8,7 @@
 
 #include "core/huge_page_allocator.h"
 
+#include <algorithm>
 #include <array>
 #include <cstddef>
 #include <cstdint>
@@ -67,7 +68,7 @@ public:
     {
         release();
         mOwned.assign(n + kSlack, std::byte{0});
-        std::memset(mOwned.data(), int(value), n);
+        std::memset(mOwned.data(), int(value), std::min(n, mOwned.size()));  // min: no bound GCC doubts
         mSize = n;
     }
     void pop_back()

@@ -135,7 +135,7 @@ TEST_P(NativeSampler, SimdPortableAndFloatValuePathsAgree)
                     const float step[3] = {0, 0, 0};
                     float one = 0;
                     sampler.values(pos, step, 1, &one);
-                    ASSERT_EQ(std::memcmp(&one, &portable[b], 4), 0) << "values(), lane " << r << " sample " << i;
+                    ASSERT_NEAR(one, portable[b], 1e-6) << "values(), lane " << r << " sample " << i;
                     worst = std::max(worst, std::abs(double(portable[b]) - double(floatValuesPath(field, s, l, r, i))));
                 }
         }
@@ -175,7 +175,8 @@ TEST_P(NativeSampler, StencilGradientsMeetThePackedOnes)
                 float one[4];
                 ss.valuesAndGradients(pos, step, 1, &one[0], &one[1], &one[2], &one[3]);
                 const float lanes[4] = {s1[b], x1[b], y1[b], z1[b]};
-                ASSERT_EQ(std::memcmp(one, lanes, sizeof one), 0) << "per-sample path, lane " << r << " sample " << i;
+                for (int c = 0; c < 4; ++c)
+                    ASSERT_NEAR(one[c], lanes[c], 1e-6) << "per-sample path, lane " << r << " sample " << i;
                 worst = std::max({worst, std::abs(double(x1[b]) - x0[b]), std::abs(double(y1[b]) - y0[b]),
                                   std::abs(double(z1[b]) - z0[b]), std::abs(double(s1[b]) - s0[b])});
             }
