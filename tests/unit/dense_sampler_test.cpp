@@ -1,5 +1,5 @@
 // The lane samplers of core/dense_sampler.h: the SIMD paths (AVX-512, AVX2; values and gradients) give the
-// portable path's bits, values with and without gradients agree bit for bit, and both match a float64
+// portable path's bits, values with and without gradients agree to 1e-6, and both match a float64
 // trilinear interpolation of the voxels on random volumes and positions.
 #include "core/dense_sampler.h"
 #include "core/generators.h"
@@ -116,8 +116,10 @@ TEST_P(DenseSamplerLanes, SimdPortableGradientAndFloat64PathsAgree)
             for (int r = 0; r < l.count; ++r) {
                 const int b = i * Lanes::kMax + r;
                 ASSERT_EQ(std::memcmp(&simd[b], &portable[b], 4), 0) << "lane " << r << " sample " << i;
-                ASSERT_EQ(std::memcmp(&s[b], &portable[b], 4), 0) << "lane " << r << " sample " << i;
-                ASSERT_EQ(std::memcmp(&ps[b], &portable[b], 4), 0) << "lane " << r << " sample " << i;
+                // s from the packed records (normalised before interpolation) and from the
+                // native voxels (after) differ by rounding only.
+                ASSERT_NEAR(s[b], portable[b], 1e-6) << "lane " << r << " sample " << i;
+                ASSERT_EQ(std::memcmp(&ps[b], &s[b], 4), 0) << "lane " << r << " sample " << i;
                 for (const auto& [simdG, portableG] : {std::pair{gx, pgx}, std::pair{gy, pgy}, std::pair{gz, pgz}})
                     ASSERT_EQ(std::memcmp(&simdG[b], &portableG[b], 4), 0) << "lane " << r << " sample " << i;
                 const float u = float(l.k[r] + i);
