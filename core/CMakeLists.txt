@@ -28,5 +28,5 @@ target_compile_options(ibatm_plugin_api INTERFACE -fopenmp-simd -ffp-contract=of
 # alignment; metrics must give the same bits on every run (STYLE.md §9).
 # The same holds for the render kernel, whose invariants (all weights 0 = the dvr bits,
 # MIDA at γ = −1 = dvr) compare different code paths bit for bit.
-set_source_files_properties(flip.cpp image_filter.cpp image_metrics.cpp ssim.cpp renderer.cpp
+set_source_files_properties(flip.cpp image_filter.cpp image_metrics.cpp ssim.cpp renderer.cpp batch_render.cpp
   PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

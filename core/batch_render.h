@@ -4,21 +4,42 @@
 /// Every δ_k of SPEC §4 depends on the ray's samples only, never on the weights, so
 /// renders that differ only in their weights (and, for mida, γ) can share one walk of
 /// the rays: sample once, compute each measure's δ once, composite one accumulator per
-/// render. renderBatch() groups its settings by sharesWalk() and renders each group so.
+/// render (core/batch_kernel.h). renderBatch() groups its settings by sharesWalk() and
+/// renders each group so, in walks of at most kMembersPerWalk renders.
 #pragma once
 
 #include "core/renderer.h"
 
+#include <cstdint>
 #include <vector>
 
 namespace ibatm {
 
-/// True when a and b can share one walk of the rays over the same volume.
+/// True when a and b can share one walk of the rays over the same volume: float
+/// precision; dvr, ibatm or mida (not Voreen's in-loop blend with γ > 0); the same
+/// camera, sampling, skipping, transfer function and shading. Weights, measures and γ
+/// may differ, and so may tonemap, tile size and threads (they change no bit of the
+/// image). mida shares with dvr and ibatm only without skipping (mida never skips).
 bool sharesWalk(const RenderSettings& a, const RenderSettings& b);
 
 /// Renders each of `settings` over `volume`, in order. Each image is its separate
 /// render()'s within 1e-6 (bit for bit with skipping off). RenderStats::renderMs of a
 /// result is its share of its group's time.
 std::vector<RenderResult> renderBatch(Volume& volume, const std::vector<RenderSettings>& settings);
+
+/// Renders per walk: the chunk size keeps each tile's per-render state (16 rays × RGBA
+/// per render) small beside the walk's sample blocks.
+inline constexpr size_t kMembersPerWalk = 64;
+
+/// One walk of renderBatch: the renders it composited and what it cost.
+struct BatchWalk {
+    std::vector<size_t> members;   ///< indices into the settings, ascending
+    double renderMs = 0;           ///< the walk's time (the sum of its members' renderMs)
+    int64_t samplesEvaluated = 0;  ///< samples the walk took (each member's samplesEvaluated)
+};
+
+/// renderBatch, also listing its walks (a render alone is a walk of one) in `walks`.
+std::vector<RenderResult> renderBatch(Volume& volume, const std::vector<RenderSettings>& settings,
+                                      std::vector<BatchWalk>* walks);
 
 }  // namespace ibatm

@@ -152,6 +152,10 @@ public:
     }
 
 private:
+    // The batch kernel (batch_kernel.h) walks and samples with this kernel's code and
+    // composites many renders from it.
+    template <class> friend class BatchKernel;
+
     /// A ray's samples as its walk through the macro cells locates them: at the positions
     /// the samplers take (RaySamples::floatPosition).
     struct Walk {
