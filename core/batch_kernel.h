@@ -1,18 +1,20 @@
 /// @file batch_kernel.h
 /// @brief One walk of a packet of rays, composited for many renders at once.
 ///
-/// Renders that differ only in how samples are composited (their weights; for mida,
-/// γ) take the same samples, and every measure's δ depends on the samples alone. So
-/// BatchKernel walks a packet once with RayKernel's own walk and sampling (one kernel
-/// for the whole batch, holding the union of the batch's measures), computes each
-/// measure's δ once per sample (RayKernel's lane or segment path with w = 1, so the
-/// block holds δ itself), classifies once, and then runs, per render, the compositing
+/// Renders that differ only in how samples are classified and composited (their
+/// weights; for mida, γ; their transfer functions) take the same samples, and every
+/// measure's δ depends on the samples alone. So BatchKernel walks a packet once with
+/// RayKernel's own walk and sampling (one kernel for the whole batch, holding the union
+/// of the batch's measures), computes each measure's δ once per sample (RayKernel's lane
+/// or segment path with w = 1, so the block holds δ itself), classifies once per
+/// transfer function (RayKernel::classifyBlock), and then runs, per render, the compositing
 /// loop of eq. 4 and 10 with that render's β: Σ w·δ over its own measures, in its
 /// canonical order, which gives the separate render's sums bit for bit (w·δ is what
 /// every measure adds, Measure::accumulate).
 ///
-/// Skipping stays exact for every render: a span is crossed only where every measure
-/// of the union accepts it (then each render's own subset does) and, where a measure
+/// Skipping stays exact for every render: a span is crossed only where it is transparent
+/// under every transfer function, every measure of the union accepts it (then each
+/// render's own subset does) and, where a measure
 /// needs α_dst = 0, only while every render's α_dst is 0. Early termination is per
 /// render and ray (each render's own rule, RayKernel::compositeLanes); a ray's walk
 /// ends when every render has terminated it.
@@ -30,6 +32,8 @@ namespace ibatm {
 
 /// One render of a batch, as the shared walk composites it.
 struct BatchMember {
+    int transfer = 0;           ///< its transfer function, an index into the kernel's
+    float maxColour = 1;        ///< the bound on its source colours (early termination)
     bool mida = false;          ///< mida; else dvr or ibatm
     std::vector<int> terms;     ///< ibatm: its measures, as indices into the walk's, in its canonical order
     std::vector<float> weights; ///< per term, as RayKernel rounds them
@@ -51,10 +55,13 @@ public:
     ///                 the mode whose skipping the walk may do, and the union of the
     ///                 members' measures (bound, in canonical order).
     /// @param inputs   what the samples must carry for every member.
-    /// @param members  sorted so that members with equal terms are neighbours.
+    /// @param members    sorted so that members with equal transfer functions, and among
+    ///                   them equal terms, are neighbours.
+    /// @param transfers  the members' transfer functions (cells: transparent under all).
     BatchKernel(const RenderSettings& walk, uint32_t inputs, const std::vector<BatchMember>& members,
-                const Sampler& sampler, const VolumeGeometry& geom, const MacroGrid* macro, const SkipCells* cells)
-        : mWalk(walk, sampler, geom, macro, cells), mMembers(members)
+                const std::vector<TransferFunction>& transfers, const Sampler& sampler, const VolumeGeometry& geom,
+                const MacroGrid* macro, const SkipCells* cells)
+        : mWalk(walk, sampler, geom, macro, cells), mMembers(members), mTransfers(transfers)
     {
         mWalk.mInputs = inputs;
         const size_t k = members.size(), m = mWalk.mMeasures.size();
@@ -65,8 +72,10 @@ public:
         mDone.assign(k, 0);
         mRows.assign(m, 0);
         for (const BatchMember& b : members) mAnyMida |= b.mida;
-        for (size_t b = 0, e; b < k; b = e) {  // runs of equal terms: one compositing loop shape
-            for (e = b + 1; e < k && members[e].mida == members[b].mida && members[e].terms == members[b].terms; ++e) {}
+        for (size_t b = 0, e; b < k; b = e) {  // runs of one classification and loop shape
+            for (e = b + 1; e < k && members[e].transfer == members[b].transfer && members[e].mida == members[b].mida &&
+                            members[e].terms == members[b].terms;
+                 ++e) {}
             mRuns.push_back({int(b), int(e)});
         }
         mActive.resize(k);
@@ -118,9 +127,7 @@ public:
                 w.mRayState[lanes[l]].next += counts[l];
             }
             computeDeltas(lanes, firsts, counts, nl, span);
-            w.classifyBlock(lanes, nl, span * kPacket);
-            clearIdleCells(counts, nl, span);
-            compositeMembers(lanes, nl, span);
+            compositeMembers(lanes, counts, nl, span);
             terminate(lanes, nl);
         }
         for (int r = 0; r < n; ++r) finish(r, pixel[r], images);
@@ -241,7 +248,7 @@ private:
     /// Sources of 0 in the cells past each lane's segment (and in idle lanes): there β = 1
     /// (every δ is 0 there) and a source of 0 leave a member's α and c exactly as they
     /// are, so the compositing loops need no lane masks.
-    void clearIdleCells(const int* counts, int nl, int span)
+    void clearIdleCells(const int* counts, int nl, int span, bool grey)
     {
         Walker& w = mWalk;
         alignas(64) int32_t count[kPacket] = {};
@@ -251,7 +258,7 @@ private:
             partial |= counts[l] < span;
         }
         if (!partial) return;
-        const int channels = w.mGrey ? 1 : 3;
+        const int channels = grey ? 1 : 3;
         for (int i = 0; i < span; ++i) {
             const int row = i * kPacket;
 #pragma omp simd
@@ -269,14 +276,23 @@ private:
     }
 
     // --- compositing: eq. 4 with each member's β ------------------------------------
-    void compositeMembers(const int* lanes, int nl, int span)
+    /// Each transfer function's classification of the block (as RayKernel's), then the
+    /// runs of members that use it.
+    void compositeMembers(const int* lanes, const int* counts, int nl, int span)
     {
+        int classified = -1;
         for (const Run& run : mRuns) {
             int na = 0;
             for (int j = run.begin; j < run.end; ++j)
                 if (mDone[size_t(j)] != mAllRays) mActive[size_t(na++)] = j;
             if (na == 0) continue;
             const BatchMember& shape = mMembers[size_t(run.begin)];
+            const bool grey = mTransfers[size_t(shape.transfer)].isRamp();
+            if (shape.transfer != classified) {
+                mWalk.classifyBlock(mTransfers[size_t(shape.transfer)], grey, lanes, nl, span * kPacket);
+                clearIdleCells(counts, nl, span, grey);
+                classified = shape.transfer;
+            }
             const float* d[kMaxTerms];
             uint64_t rows = 0;
             const int nt = shape.mida ? 0 : int(shape.terms.size());
@@ -292,7 +308,7 @@ private:
             for (int a = 0; a < na;) {
                 const int v = na - a >= 4 ? 4 : na - a >= 2 ? 2 : 1;
                 const int* group = &mActive[size_t(a)];
-                if (mWalk.mGrey) compositeShape<1>(shape.mida, nt, v, group, d, rows, lanes, nl, span);
+                if (grey) compositeShape<1>(shape.mida, nt, v, group, d, rows, lanes, nl, span);
                 else compositeShape<3>(shape.mida, nt, v, group, d, rows, lanes, nl, span);
                 a += v;
             }
@@ -444,7 +460,7 @@ private:
                 for (int l = 0; l < nl; ++l) {
                     const int r = lanes[l];
                     if ((mDone[j] >> r) & 1u) continue;
-                    if ((1.0f - alpha(j)[r]) * w.mMaxColour > kTerminationTolerance) continue;
+                    if ((1.0f - alpha(j)[r]) * b.maxColour > kTerminationTolerance) continue;
                     bool stop = b.terminate;
                     if (!stop) {
                         if (!((saturatedKnown >> r) & 1u)) {
@@ -481,17 +497,18 @@ private:
         const Walker& w = mWalk;
         const auto& st = w.mRayState[r];
         const bool hit = w.mRays[r]->count > 0;
-        float mipRgb[3] = {0, 0, 0};
-        if (hit && mAnyMida && st.mipS != -1.0f) w.tfColour(st.mipS, mipRgb);
         for (size_t j = 0; j < mMembers.size(); ++j) {
             float* out = images[j] + pixel;
             out[0] = out[1] = out[2] = out[3] = 0.0f;
             if (!hit) continue;
             const BatchMember& b = mMembers[j];
+            const TransferFunction& tf = mTransfers[size_t(b.transfer)];
             float rgb[3];
-            for (int k = 0; k < 3; ++k) rgb[k] = colour(j, w.mGrey ? 0 : k)[r];
+            for (int k = 0; k < 3; ++k) rgb[k] = colour(j, tf.isRamp() ? 0 : k)[r];
             float a = alpha(j)[r];
             if (b.mida && b.gamma > 0.0f) {  // Bruckner & Gröller: (1 − γ)·MIDA(γ = 0) + γ·MIP
+                float mipRgb[3] = {0, 0, 0}, mipA;
+                if (st.mipS != -1.0f) tf.classify(st.mipS, mipRgb, mipA);  // RayKernel::tfColour
                 for (int k = 0; k < 3; ++k) rgb[k] = (1.0f - b.gamma) * rgb[k] + b.gamma * mipRgb[k];
                 a = (1.0f - b.gamma) * a + b.gamma;
             }
@@ -501,6 +518,7 @@ private:
 
     Walker mWalk;
     const std::vector<BatchMember>& mMembers;
+    const std::vector<TransferFunction>& mTransfers;
     std::vector<Run> mRuns;
     bool mAnyMida = false;
     std::unique_ptr<float[]> mDeltaStore;

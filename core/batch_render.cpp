@@ -23,8 +23,6 @@
 
 namespace ibatm {
 
-int walkLevel(const Volume& volume, const RenderSettings& settings);  // renderer.cpp
-
 namespace {
 
 // A field added to one of these changes what sharesWalk must compare: decide whether it
@@ -111,8 +109,12 @@ public:
             skipGridMs = msSince(start);
         }
         std::optional<SkipCells> skipCells;
-        if (mWalk.skipping && mVolume.macro && crossesSpans(comp.mode))
-            skipCells.emplace(*mVolume.macro, mWalk.transfer, walkLevel(mVolume, mWalk));
+        if (mWalk.skipping && mVolume.macro && crossesSpans(comp.mode)) {
+            // renderer.cpp's walkLevel, for what the whole batch samples.
+            const int level = (mInputs & kNeedGradient) || !mVolume.dense ? 1 : 2;
+            skipCells.emplace(*mVolume.macro, mTransfers.front(), level);
+            for (size_t t = 1; t < mTransfers.size(); ++t) skipCells->alsoTransparentUnder(mTransfers[t]);
+        }
         const SkipCells* cells = skipCells ? &*skipCells : nullptr;
         // Saturation bounds come from the macro cells, which a walk without skipping lacks.
         for (BatchMember& b : mMembers) b.terminateSaturated = b.terminateSaturated && cells;
@@ -175,6 +177,8 @@ private:
             const RenderSettings& s = mSettings[i];
             const auto& comp = s.compositing;
             BatchMember b;
+            b.transfer = transferIndex(s.transfer);
+            b.maxColour = maxColour(s);
             b.mida = comp.mode == Mode::Mida;
             if (comp.mode == Mode::Ibatm) {
                 for (const auto& m : canonicalOrder(comp.measures)) {
@@ -196,10 +200,29 @@ private:
         mOrder.resize(members.size());
         std::iota(mOrder.begin(), mOrder.end(), size_t(0));
         std::stable_sort(mOrder.begin(), mOrder.end(), [&](size_t a, size_t b) {
-            if (members[a].mida != members[b].mida) return members[b].mida;
-            return members[a].terms < members[b].terms;
+            const BatchMember &x = members[a], &y = members[b];
+            if (x.transfer != y.transfer) return x.transfer < y.transfer;
+            if (x.mida != y.mida) return y.mida;
+            return x.terms < y.terms;
         });
         for (const size_t j : mOrder) mMembers.push_back(members[j]);
+    }
+
+    int transferIndex(const TransferFunction& tf)
+    {
+        for (size_t t = 0; t < mTransfers.size(); ++t)
+            if (sameTransfer(mTransfers[t], tf)) return int(t);
+        mTransfers.push_back(tf);
+        return int(mTransfers.size()) - 1;
+    }
+
+    /// RayKernel's bound on any source colour, for exact early termination.
+    static float maxColour(const RenderSettings& s)
+    {
+        double bound = 1.0;
+        for (const auto& p : s.transfer.points) bound = std::max({bound, p[1], p[2], p[3]});
+        if (s.shading.enabled) bound = bound * (s.shading.ambient + s.shading.diffuse) + s.shading.specular;
+        return float(bound);
     }
 
     struct Tiles {
@@ -258,12 +281,14 @@ private:
         };
         if (mVolume.dense) {
             const DenseSampler sampler(*mVolume.dense);
-            run([&] { return BatchKernel<DenseSampler>(mWalk, mInputs, mMembers, sampler, geom, macro, cells); });
+            run([&] {
+                return BatchKernel<DenseSampler>(mWalk, mInputs, mMembers, mTransfers, sampler, geom, macro, cells);
+            });
         } else {
             // One VDB sampler (with its own value accessors) per tile, hence per thread.
             run([&] {
-                return BatchKernel<VdbField::Sampler>(mWalk, mInputs, mMembers, mVolume.vdb->sampler(), geom, macro,
-                                                      cells);
+                return BatchKernel<VdbField::Sampler>(mWalk, mInputs, mMembers, mTransfers, mVolume.vdb->sampler(), geom,
+                                                      macro, cells);
             });
         }
         t.stats.renderMs = msSince(start);
@@ -282,6 +307,7 @@ private:
     std::vector<ActiveMeasure> mMeasures;  // the union, bound, canonical order
     std::vector<std::string> mKeys;        // measureKey of each
     std::vector<BatchMember> mMembers;     // in mOrder
+    std::vector<TransferFunction> mTransfers;  // the members' distinct ones
     std::vector<size_t> mOrder;            // member j is the render mIndex[mOrder[j]]
     bool mAnyMida = false;
     uint32_t mInputs = kNeedValue;
@@ -297,7 +323,7 @@ bool sharesWalk(const RenderSettings& a, const RenderSettings& b)
     if (!batchable(a) || !batchable(b)) return false;
     if (a.skipping != b.skipping) return false;
     if (!sameCamera(a.camera, b.camera) || !sameSampling(a.sampling, b.sampling)) return false;
-    if (!sameTransfer(a.transfer, b.transfer) || !sameShading(a.shading, b.shading)) return false;
+    if (!sameShading(a.shading, b.shading)) return false;
     // mida never skips: with skipping on, a walk shared with dvr or ibatm would cost them theirs.
     const bool midaA = a.compositing.mode == Mode::Mida, midaB = b.compositing.mode == Mode::Mida;
     return midaA == midaB || !a.skipping;
@@ -309,8 +335,9 @@ std::vector<RenderResult> renderBatch(Volume& volume, const std::vector<RenderSe
 }
 
 std::vector<RenderResult> renderBatch(Volume& volume, const std::vector<RenderSettings>& settings,
-                                      std::vector<BatchWalk>* walks)
+                                      std::vector<BatchWalk>* walks, size_t membersPerWalk)
 {
+    membersPerWalk = std::max<size_t>(1, membersPerWalk);
     std::vector<RenderResult> out(settings.size());
     struct Group {
         std::vector<size_t> index;
@@ -322,7 +349,7 @@ std::vector<RenderResult> renderBatch(Volume& volume, const std::vector<RenderSe
         if (settings[i].compositing.mode == Mode::Ibatm)
             for (const auto& m : settings[i].compositing.measures) keys.push_back(measureKey(*m.measure));
         auto fits = [&](const Group& g) {
-            if (g.index.size() >= kMembersPerWalk || !sharesWalk(settings[g.index.front()], settings[i])) return false;
+            if (g.index.size() >= membersPerWalk || !sharesWalk(settings[g.index.front()], settings[i])) return false;
             size_t added = 0;  // BatchKernel holds up to kMaxMeasures δ streams
             for (const auto& k : keys) added += std::find(g.measures.begin(), g.measures.end(), k) == g.measures.end();
             return g.measures.size() + added <= kMaxMeasures && keys.size() <= kMaxMeasures;

@@ -560,21 +560,24 @@ private:
             return pass ? a : 0.0f;
         }
     };
-    GreyRamp greyRamp() const
+    GreyRamp greyRamp() const { return greyRamp(mSettings.transfer); }
+    static GreyRamp greyRamp(const TransferFunction& tf)
     {
-        const TransferFunction::Window w = mSettings.transfer.thresholdWindow();
-        return {float(mSettings.transfer.opacityScale), float(w.sLo), float(w.sHi), float(w.gLo), float(w.gHi)};
+        const TransferFunction::Window w = tf.thresholdWindow();
+        return {float(tf.opacityScale), float(w.sLo), float(w.sHi), float(w.gLo), float(w.gHi)};
     }
 
     /// Corrected opacity and premultiplied colour of every sample of the block (only
     /// channel 0 when the transfer function is the grey ramp: shading keeps grey grey,
     /// so one channel is composited and copied to the others at the end).
-    void classifyBlock(const int* lanes, int nl, int cells)
+    void classifyBlock(const int* lanes, int nl, int cells) { classifyBlock(mSettings.transfer, mGrey, lanes, nl, cells); }
+    /// The same with another transfer function (the batch kernel's members' own);
+    /// grey = tf.isRamp().
+    [[gnu::always_inline]] void classifyBlock(const TransferFunction& tf, bool grey, const int* lanes, int nl, int cells)
     {
-        const TransferFunction& tf = mSettings.transfer;
         const bool needG = mInputs & kNeedGradient;
-        if (mGrey) {
-            const GreyRamp ramp = greyRamp();
+        if (grey) {
+            const GreyRamp ramp = greyRamp(tf);
             if (needG) {
 #pragma omp simd
                 for (int b = 0; b < cells; ++b) mBlockA[b] = ramp.opacity(mBlockS[b], mBlockG[b]);
@@ -603,15 +606,15 @@ private:
                 if (exponent[l] != 1.0f) mBlockA[b] = correctOpacity(mBlockA[b], exponent[l]);
                 if (mShade && mBlockA[b] != 0.0f) {
                     const RaySamples& ray = *mRays[lanes[l]];
-                    float rgb[3] = {mBlockC[0][b], mGrey ? 0.0f : mBlockC[1][b], mGrey ? 0.0f : mBlockC[2][b]};
+                    float rgb[3] = {mBlockC[0][b], grey ? 0.0f : mBlockC[1][b], grey ? 0.0f : mBlockC[2][b]};
                     const float normal[3] = {mBlockGx[b], mBlockGy[b], mBlockGz[b]};
                     const float light[3] = {float(-ray.dirWorld[0]), float(-ray.dirWorld[1]), float(-ray.dirWorld[2])};
                     mSettings.shading.apply(rgb, normal, light);
-                    for (int k = 0; k < (mGrey ? 1 : 3); ++k) mBlockC[k][b] = rgb[k];
+                    for (int k = 0; k < (grey ? 1 : 3); ++k) mBlockC[k][b] = rgb[k];
                 }
             }
         }
-        for (int k = 0; k < (mGrey ? 1 : 3); ++k) {
+        for (int k = 0; k < (grey ? 1 : 3); ++k) {
 #pragma omp simd
             for (int b = 0; b < cells; ++b) mBlockC[k][b] *= mBlockA[b];
         }

@@ -84,6 +84,26 @@ public:
                 }
     }
 
+    /// For a batch of renders with several transfer functions (core/batch_kernel.h): a
+    /// cell stays transparent only where it is under `tf` too, and the boxes follow.
+    void alsoTransparentUnder(const TransferFunction& tf)
+    {
+        for (auto& cells : mCells)
+            for (Cell& c : cells)
+                c.transparent = c.transparent && transparentRange(tf, c.range.sMin, c.range.sMax, c.range.gMax);
+        mOpaque = mNotEmpty = Box{};
+        const auto& fine = mCounts[0];
+        for (int64_t z = 0; z < fine[2]; ++z)
+            for (int64_t y = 0; y < fine[1]; ++y)
+                for (int64_t x = 0; x < fine[0]; ++x) {
+                    const Cell& cell = this->cell(0, x, y, z);
+                    const int64_t c[3] = {x, y, z};
+                    const bool zero = cell.range.sMin == 0.0f && cell.range.sMax == 0.0f;
+                    if (!cell.transparent) mOpaque.include(c);
+                    if (!cell.transparent || !zero || cell.range.gMax != 0.0f) mNotEmpty.include(c);
+                }
+    }
+
     /// Cells per axis at a level (MacroGrid::cells).
     const std::array<int64_t, 3>& counts(int level) const { return mCounts[size_t(level)]; }
     const Cell& cell(int level, int64_t x, int64_t y, int64_t z) const

@@ -5,3 +5,8 @@ add_executable(ibatm_bench_render render_bench.cpp)
 target_link_libraries(ibatm_bench_render PRIVATE ibatm_measures ibatm_core benchmark::benchmark ibatm_warnings)
 target_compile_definitions(ibatm_bench_render PRIVATE IBATM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(ibatm_bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# One walk for many weight vectors (core/batch_render.h) against separate renders.
+add_executable(ibatm_bench_batch batch_bench.cpp)
+target_link_libraries(ibatm_bench_batch PRIVATE ibatm_measures ibatm_core benchmark::benchmark ibatm_warnings)
+set_target_properties(ibatm_bench_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

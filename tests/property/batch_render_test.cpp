@@ -1,8 +1,8 @@
 // renderBatch's shared walk (core/batch_kernel.h) gives every render its separate
 // render()'s image: bit for bit with skipping off, within 1e-6 with skipping on (the
-// skipping tests' tolerance), over random volumes, orbit cameras, transfer functions,
-// shading, steps and batches of 1 to 40 weight vectors (zeros and huge weights
-// included, every built-in measure, dvr and mida members among them).
+// skipping tests' tolerance), over random volumes, orbit cameras, shading, steps and
+// batches of 1 to 40 weight vectors (zeros and huge weights included, every built-in
+// measure, dvr and mida members among them), members with transfer functions of their own.
 #include "common/test_volumes.h"
 #include "core/batch_render.h"
 
@@ -70,6 +70,23 @@ RenderSettings randomBase(std::mt19937& rng)
     return s;
 }
 
+/// A transfer function of its own: opacity scale, thresholds, colour points.
+void randomTransfer(TransferFunction& tf, std::mt19937& rng)
+{
+    const double pick = uni(rng, 0, 1);
+    if (pick < 0.4) {
+        tf.opacityScale = uni(rng, 0.02, 3);
+    } else if (pick < 0.6) {
+        tf.intensityLo = uni(rng, 0, 0.5), tf.intensityHi = uni(rng, 0.5, 1);
+    } else if (pick < 0.75) {
+        tf.gradientLo = uni(rng, 0, 0.2);
+    } else if (pick < 0.9) {
+        tf.points = {{0.0, 0, 0, 0, 0}, {uni(rng, 0.2, 0.8), 0.9, 0.4, 0.1, uni(rng, 0, 1)}, {1.0, 0.1, 0.5, 2, 1}};
+    } else {
+        tf.points.clear();  // the grey ramp
+    }
+}
+
 /// Every built-in measure with probability 0.35, weights from 0 to past the float range.
 void randomWeights(RenderSettings& s, std::mt19937& rng)
 {
@@ -108,6 +125,7 @@ std::vector<RenderSettings> randomBatch(std::mt19937& rng, const RenderSettings&
             randomWeights(s, rng);
         }
         if (uni(rng, 0, 1) < 0.2) s.tonemap.brightness = 2, s.tileSize = 7, s.threads = 1;  // change no bit
+        if (uni(rng, 0, 1) < 0.3) randomTransfer(s.transfer, rng);  // its own classification
         batch.push_back(std::move(s));
     }
     return batch;

@@ -1,6 +1,7 @@
-// sharesWalk's rules: renders share a walk when they differ only in compositing
-// weights, measures, γ or keys that change no bit (tonemap, tiles, threads), and never
-// when anything that changes the samples or their classification differs.
+// sharesWalk's rules: renders share a walk when they differ only in what classifies or
+// composites the samples (weights, measures, γ, transfer function, mode among dvr, ibatm
+// and mida) or in keys that change no bit (tonemap, tiles, threads), and never when
+// anything that changes the samples differs.
 #include "common/test_volumes.h"
 #include "core/batch_render.h"
 
@@ -29,7 +30,7 @@ bool sharesAfter(const std::function<void(RenderSettings&)>& change, RenderSetti
     return sharesWalk(a, b);
 }
 
-TEST(SharesWalk, WeightsMeasuresGammaAndBitNeutralKeysShare)
+TEST(SharesWalk, CompositingClassificationAndBitNeutralKeysShare)
 {
     ParamDict none(YAML::Node(YAML::NodeType::Map), nullptr);
     EXPECT_TRUE(sharesAfter([](RenderSettings&) {}));
@@ -42,6 +43,11 @@ TEST(SharesWalk, WeightsMeasuresGammaAndBitNeutralKeysShare)
     EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.tonemap.brightness = 3, s.tonemap.gamma = 2.2; }));
     EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.tileSize = 5, s.threads = 1; }));
     EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.compositing.attenuation = 0.5; }));
+    // Classification: each render is classified with its own transfer function.
+    EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.transfer.opacityScale = 0.5; }));
+    EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.transfer.intensityLo = 0.1; }));
+    EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.transfer.gradientHi = 0.9; }));
+    EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.transfer.points = {{0, 0, 0, 0, 0}, {1, 1, 0, 0, 1}}; }));
     // Shading parameters do not matter while shading is off.
     EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.shading.ambient = 0.9; }));
     RenderSettings mida = ibatmSettings();
@@ -52,7 +58,7 @@ TEST(SharesWalk, WeightsMeasuresGammaAndBitNeutralKeysShare)
     EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.compositing.midaBlend = MidaBlend::InLoop; }, mida));
 }
 
-TEST(SharesWalk, AnythingThatChangesSamplesOrClassificationDoesNot)
+TEST(SharesWalk, AnythingThatChangesTheSamplesDoesNot)
 {
     const std::vector<std::function<void(RenderSettings&)>> changes = {
         [](RenderSettings& s) { s.sampling.step = 0.5; },
@@ -73,10 +79,6 @@ TEST(SharesWalk, AnythingThatChangesSamplesOrClassificationDoesNot)
         [](RenderSettings& s) { s.precision = Precision::Double; },
         [](RenderSettings& s) { s.skipping = false; },
         [](RenderSettings& s) { s.shading.enabled = true; },
-        [](RenderSettings& s) { s.transfer.opacityScale = 0.5; },
-        [](RenderSettings& s) { s.transfer.intensityLo = 0.1; },
-        [](RenderSettings& s) { s.transfer.gradientHi = 0.9; },
-        [](RenderSettings& s) { s.transfer.points = {{0, 0, 0, 0, 0}, {1, 1, 0, 0, 1}}; },
         [](RenderSettings& s) { s.compositing.mode = Mode::Mip; },
         [](RenderSettings& s) { s.compositing.mode = Mode::Mgmp; },
         [](RenderSettings& s) { s.compositing.mode = Mode::Minip; },
