@@ -1,94 +1,90 @@
 /// @file voxel_passes.cpp
 /// @brief The streaming passes over a dense volume's native voxels.
+///
+/// Gradients are computed slab by slab: each task normalises its slabs (and one on each
+/// side) once into a ring of three double slabs, then takes the central differences of
+/// whole rows in loops the compiler vectorises. The arithmetic is the one of SPEC §2 in
+/// double, in the same order and with the same divisions (a division by a power of two
+/// is done as the multiplication it equals), so the results are bit for bit those of the
+/// plain per-voxel formula (tests/unit/voxel_passes_test.cpp holds them to it).
 #include "core/voxel_passes.h"
 
 #include "core/volume.h"
+#include "core/voxel_rows.h"
 
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/parallel_reduce.h>
 
+#if defined(__AVX__)
+#include <immintrin.h>
+#endif
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
+#include <vector>
 
 namespace ibatm {
 
-namespace {
-
-/// Calls f(type tag) with the grid's voxel type as a value of that type.
-template <class F>
-void dispatchType(VoxelType t, F&& f)
-{
-    switch (t) {
-    case VoxelType::UInt8: f(uint8_t{}); break;
-    case VoxelType::UInt16: f(uint16_t{}); break;
-    case VoxelType::Int16: f(int16_t{}); break;
-    case VoxelType::Float32: f(float{}); break;
-    case VoxelType::Float64: f(double{}); break;
-    }
-}
-
-template <class T>
-inline double voxel(const std::byte* p, size_t i)
-{
-    T v;
-    std::memcpy(&v, p + i * sizeof(T), sizeof(T));
-    return double(v);
-}
-
-/// One component of numpy.gradient(s, *spacing, edge_order=1) at index c of an axis
-/// with len voxels; sAt(o) is s at offset o along that axis.
-template <class S>
-inline double component(int64_t c, int64_t len, double step, S sAt)
-{
-    if (len == 1) return 0.0;
-    if (c == 0) return (sAt(1) - sAt(0)) / step;
-    if (c == len - 1) return (sAt(0) - sAt(-1)) / step;
-    return (sAt(1) - sAt(-1)) / (2.0 * step);
-}
-
-/// Calls f(i, j, k, gx, gy, gz) for every voxel of slabs [k0, k1), ∇s in double.
-template <class T, class F>
-void forEachGradient(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1, F&& f)
-{
-    const auto d = g.dims;
-    const auto h = g.spacing;
-    const std::byte* p = g.data.data();
-    auto s = [&](int64_t i, int64_t j, int64_t k) { return normaliseValue(voxel<T>(p, g.linearIndex(i, j, k)), lo, hi); };
-    for (int64_t k = k0; k != k1; ++k)
-        for (int64_t j = 0; j < d[1]; ++j)
-            for (int64_t i = 0; i < d[0]; ++i) {
-                const double gx = component(i, d[0], h[0], [&](int64_t o) { return s(i + o, j, k); });
-                const double gy = component(j, d[1], h[1], [&](int64_t o) { return s(i, j + o, k); });
-                const double gz = component(k, d[2], h[2], [&](int64_t o) { return s(i, j, k + o); });
-                f(i, j, k, gx, gy, gz);
-            }
-}
-
-}  // namespace
+using namespace voxel_rows;
 
 ValueRange scanValueRange(const RawGrid& grid)
 {
-    ValueRange r;
-    double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+    struct Partial {
+        double lo = std::numeric_limits<double>::infinity(), hi = -std::numeric_limits<double>::infinity();
+        size_t nonFinite = 0;
+    };
     const size_t n = grid.voxelCount();
+    Partial total;
     dispatchType(grid.type, [&](auto tag) {
         using T = decltype(tag);
-        for (size_t i = 0; i < n; ++i) {
-            const double v = voxel<T>(grid.data.data(), i);
-            if (!std::isfinite(v)) {
-                ++r.nonFinite;
-                continue;
-            }
-            lo = std::min(lo, v);
-            hi = std::max(hi, v);
-        }
+        const T* v = typedData<T>(grid);
+        total = tbb::parallel_reduce(
+            tbb::blocked_range<size_t>(0, n, kChunk), Partial{},
+            [&](const tbb::blocked_range<size_t>& r, Partial p) {
+                if constexpr (std::is_integral_v<T>) {
+                    T lo = std::numeric_limits<T>::max(), hi = std::numeric_limits<T>::lowest();
+#pragma omp simd reduction(min : lo) reduction(max : hi)
+                    for (size_t i = r.begin(); i < r.end(); ++i) {
+                        lo = std::min(lo, v[i]);
+                        hi = std::max(hi, v[i]);
+                    }
+                    p.lo = std::min(p.lo, double(lo));
+                    p.hi = std::max(p.hi, double(hi));
+                } else {
+                    // Non-finite voxels are left out: x − x is 0 only for finite x.
+                    T lo = std::numeric_limits<T>::infinity(), hi = -std::numeric_limits<T>::infinity();
+                    size_t bad = 0;
+#pragma omp simd reduction(min : lo) reduction(max : hi) reduction(+ : bad)
+                    for (size_t i = r.begin(); i < r.end(); ++i) {
+                        const T x = v[i];
+                        const bool finite = x - x == T(0);
+                        lo = finite && x < lo ? x : lo;
+                        hi = finite && x > hi ? x : hi;
+                        bad += finite ? 0 : 1;
+                    }
+                    p.lo = std::min(p.lo, double(lo));
+                    p.hi = std::max(p.hi, double(hi));
+                    p.nonFinite += bad;
+                }
+                return p;
+            },
+            [](Partial a, const Partial& b) {
+                a.lo = std::min(a.lo, b.lo);
+                a.hi = std::max(a.hi, b.hi);
+                a.nonFinite += b.nonFinite;
+                return a;
+            });
     });
-    if (r.nonFinite == n) lo = hi = 0;  // nothing finite: an empty range
-    r.min = lo;
-    r.max = hi;
+    ValueRange r;
+    r.nonFinite = total.nonFinite;
+    if (total.nonFinite < n) {  // else nothing is finite: an empty range
+        r.min = total.lo;
+        r.max = total.hi;
+    }
     return r;
 }
 
@@ -96,50 +92,128 @@ void normaliseValues(const RawGrid& grid, double lo, double hi, float* out)
 {
     dispatchType(grid.type, [&](auto tag) {
         using T = decltype(tag);
-        tbb::parallel_for(tbb::blocked_range<size_t>(0, grid.voxelCount(), 1 << 16), [&](const tbb::blocked_range<size_t>& r) {
-            for (size_t i = r.begin(); i < r.end(); ++i) out[i] = float(normaliseValue(voxel<T>(grid.data.data(), i), lo, hi));
+        const T* v = typedData<T>(grid);
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, grid.voxelCount(), kChunk), [&](const tbb::blocked_range<size_t>& r) {
+            constexpr size_t kRun = 1024;
+            double s[kRun];
+            for (size_t i = r.begin(); i < r.end(); i += kRun) {
+                const size_t n = std::min(kRun, r.end() - i);
+                normaliseRun(v + i, n, lo, hi, s);
+                for (size_t t = 0; t < n; ++t) out[i + t] = float(s[t]);
+            }
         });
     });
 }
 
 double gradientMax(const RawGrid& grid, double lo, double hi)
 {
-    double gMax = 0;
+    // max √x = √(max x): the square root is monotonic and correctly rounded, so one root
+    // of the largest squared magnitude is the largest root.
+    double max2 = 0;
     dispatchType(grid.type, [&](auto tag) {
         using T = decltype(tag);
-        // Each voxel is computed alone and G is a max, so the result ignores the thread count.
-        gMax = tbb::parallel_reduce(
-            tbb::blocked_range<int64_t>(0, grid.dims[2]), 0.0,
+        max2 = tbb::parallel_reduce(
+            tbb::blocked_range<int64_t>(0, grid.dims[2], slabGrain(grid)), 0.0,
             [&](const tbb::blocked_range<int64_t>& r, double m) {
-                forEachGradient<T>(grid, lo, hi, r.begin(), r.end(),
-                                   [&](int64_t, int64_t, int64_t, double gx, double gy, double gz) {
-                                       m = std::max(m, std::sqrt(gx * gx + gy * gy + gz * gz));
-                                   });
+                const size_t nx = size_t(grid.dims[0]);
+                gradientRows<T>(grid, lo, hi, r.begin(), r.end(),
+                                [&](int64_t, int64_t, const double*, const double* x, const double* y, const double* z) {
+                                    double rowMax = 0;
+#pragma omp simd reduction(max : rowMax)
+                                    for (size_t i = 0; i < nx; ++i)
+                                        rowMax = std::max(rowMax, x[i] * x[i] + y[i] * y[i] + z[i] * z[i]);
+                                    m = std::max(m, rowMax);
+                                });
                 return m;
             },
             [](double a, double b) { return std::max(a, b); });
     });
-    return gMax;
+    return std::sqrt(max2);
 }
 
+namespace {
+
+/// Writes n records {s, ∇s/G} from rows of doubles; `stream` stores past the caches
+/// (the layout is larger than they are, and the render reads it from memory anyway).
+/// With `sOut` and `gOut`, also the float s and |∇s/G| of each record (for the cells).
+void packRow(const double* s, const double* x, const double* y, const double* z, size_t n, double inv, bool stream,
+             float* rec, float* sOut, float* gOut)
+{
+    size_t i = 0;
+#if defined(__AVX__)
+    // Four records at a time: the four channels of four voxels, transposed.
+    const __m256d scale = _mm256_set1_pd(inv);
+    auto scaled = [&](const double* c) {
+        // ∇s is rounded to float before it is scaled (the layout's bits).
+        return _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_loadu_pd(c))), scale));
+    };
+    for (; i + 4 <= n; i += 4) {
+        __m128 r0 = _mm256_cvtpd_ps(_mm256_loadu_pd(s + i)), r1 = scaled(x + i), r2 = scaled(y + i), r3 = scaled(z + i);
+        if (sOut) {
+            _mm_storeu_ps(sOut + i, r0);
+            const __m128 m = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r1, r1), _mm_mul_ps(r2, r2)), _mm_mul_ps(r3, r3));
+            _mm_storeu_ps(gOut + i, _mm_sqrt_ps(m));
+        }
+        _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
+        float* o = rec + 4 * i;
+        if (stream) {
+            _mm_stream_ps(o, r0);
+            _mm_stream_ps(o + 4, r1);
+            _mm_stream_ps(o + 8, r2);
+            _mm_stream_ps(o + 12, r3);
+        } else {
+            _mm_storeu_ps(o, r0);
+            _mm_storeu_ps(o + 4, r1);
+            _mm_storeu_ps(o + 8, r2);
+            _mm_storeu_ps(o + 12, r3);
+        }
+    }
+#else
+    (void)stream;
+#endif
+    for (; i < n; ++i) {
+        float* r = rec + 4 * i;
+        r[0] = float(s[i]);
+        r[1] = float(double(float(x[i])) * inv);
+        r[2] = float(double(float(y[i])) * inv);
+        r[3] = float(double(float(z[i])) * inv);
+        if (sOut) {
+            sOut[i] = r[0];
+            gOut[i] = std::sqrt(r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+        }
+    }
+}
+
+/// Layouts past this size are written with streaming stores.
+constexpr size_t kStreamBytes = size_t(64) << 20;
+
+}  // namespace
+
 void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
-                        const std::array<int64_t, 3>& strides, float* out)
+                        const std::array<int64_t, 3>& strides, float* out, std::vector<CellRange>* cells, int cell)
 {
     const double inv = gMax > 0 ? 1.0 / gMax : 0.0;
+    // Streaming stores need 16-byte records aligned to 16 bytes.
+    const bool stream = grid.voxelCount() * 16 >= kStreamBytes && reinterpret_cast<uintptr_t>(out) % 16 == 0;
+    std::optional<CellRangeRows> rows;
+    if (cells) rows.emplace(grid.dims, cell);
     dispatchType(grid.type, [&](auto tag) {
         using T = decltype(tag);
-        tbb::parallel_for(tbb::blocked_range<int64_t>(0, grid.dims[2]), [&](const tbb::blocked_range<int64_t>& r) {
-            forEachGradient<T>(grid, lo, hi, r.begin(), r.end(),
-                               [&](int64_t i, int64_t j, int64_t k, double gx, double gy, double gz) {
-                                   float* rec = out + 4 * (i + j * strides[1] + k * strides[2]);
-                                   rec[0] = float(normaliseValue(voxel<T>(grid.data.data(), grid.linearIndex(i, j, k)), lo, hi));
-                                   // ∇s is stored as float before it is scaled (the layout's bits).
-                                   rec[1] = float(double(float(gx)) * inv);
-                                   rec[2] = float(double(float(gy)) * inv);
-                                   rec[3] = float(double(float(gz)) * inv);
-                               });
+        tbb::parallel_for(tbb::blocked_range<int64_t>(0, grid.dims[2], slabGrain(grid)), [&](const tbb::blocked_range<int64_t>& r) {
+            const size_t nx = size_t(grid.dims[0]);
+            std::vector<float> sRow(rows ? nx : 0), gRow(rows ? nx : 0);
+            gradientRows<T>(grid, lo, hi, r.begin(), r.end(),
+                            [&](int64_t j, int64_t k, const double* s, const double* x, const double* y, const double* z) {
+                                packRow(s, x, y, z, nx, inv, stream, out + 4 * (j * strides[1] + k * strides[2]),
+                                        rows ? sRow.data() : nullptr, gRow.data());
+                                if (rows) rows->addRow(j, k, sRow.data(), gRow.data());
+                            });
+#if defined(__AVX__)
+            if (stream) _mm_sfence();  // the streamed records are visible before the task ends
+#endif
         });
     });
+    if (cells) *cells = rows->finish();
 }
 
 }  // namespace ibatm
