@@ -45,7 +45,7 @@ lines.append("")
 single = row("kBench/1")
 lines.append("## Time against K (K weight vectors in one renderBatch call)\n")
 lines.append(f"K = 1 is render() itself ({single['cpu']:.1f} ms CPU, {single['wall']:.0f} ms wall). "
-             "Walks hold at most 64 renders (`kMembersPerWalk`), so K = 128 is two walks.\n")
+             "Walks hold at most 128 renders (`kMembersPerWalk`): every K here is one walk.\n")
 lines.append("| K | wall ms | CPU ms | CPU ms per render | K separate renders (K × K=1 CPU) | speed-up (CPU) |")
 lines.append("|---|---|---|---|---|---|")
 ks = sorted(int(k.split("/")[1]) for k in rows if k.startswith("kBench/"))
