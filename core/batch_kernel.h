@@ -315,7 +315,6 @@ private:
         }
     }
 
-
     template <int C>
     void compositeShape(bool mida, int nt, int v, const int* group, const float* const* d, uint64_t rows,
                         const int* lanes, int nl, int span)
