@@ -2,6 +2,7 @@
 /// @brief The built-in volumes and their parameters.
 #include "core/generators.h"
 
+#include "core/head_phantom.h"
 #include "core/param_dict.h"
 #include "core/raw_reader.h"
 
@@ -86,7 +87,7 @@ constexpr Ellipsoid kSheppLogan[] = {
     {0.0560, 0.056, 0.100, 0.00, 0.100, 0.625, 0, -2},
 };
 
-std::array<int64_t, 3> readDims(ParamDict& v)
+std::array<int64_t, 3> readDims(ParamDict& v, int defaultSize)
 {
     if (v.has("size") && v.has("dims"))
         throw v.error("dims", "give either volume.size or volume.dims, not both");
@@ -95,7 +96,7 @@ std::array<int64_t, 3> readDims(ParamDict& v)
         const auto d = v.getInts("dims", {}, 3);
         for (int a = 0; a < 3; ++a) dims[a] = d[a];
     } else {
-        const int n = v.getInt("size", 64);
+        const int n = v.getInt("size", defaultSize);
         dims = {n, n, n};
     }
     const std::string key = v.has("dims") ? "dims" : "size";
@@ -187,6 +188,22 @@ RawGrid makeSheppLogan(const std::array<int64_t, 3>& dims, int antialias)
     });
 }
 
+RawGrid makeHeadPhantom(const std::array<int64_t, 3>& dims, const HeadPhantomOptions& o)
+{
+    const int64_t n = std::max({dims[0], dims[1], dims[2]});
+    const double voxel = n > 1 ? 2.0 / double(n - 1) : 1.0;
+    const double sigma = o.blur > 0 ? o.blur * voxel : std::max(voxel, 2.0 / 127.0);
+    return fillGrid(dims, [&](double x, double y, double z, size_t idx) -> double {
+        switch (o.output) {
+        case HeadPhantomOutput::Labels: return headPhantomLabel(x, y, z);
+        case HeadPhantomOutput::Mask: return o.structures.count(headPhantomLabel(x, y, z)) ? 1.0 : 0.0;
+        case HeadPhantomOutput::Intensity: break;
+        }
+        const double v = headPhantomValue(x, y, z, sigma);
+        return o.noise > 0 ? v + o.noise * headPhantomNoise(o.seed, idx) : v;
+    });
+}
+
 RawGrid makeSphere(const std::array<int64_t, 3>& dims, double radius)
 {
     return fillGrid(dims, [radius](double x, double y, double z, size_t) {
@@ -221,7 +238,7 @@ RawGrid makeNoise(const std::array<int64_t, 3>& dims, uint64_t seed)
 
 std::vector<std::string> generatorNames()
 {
-    return {"marschner_lobb", "shepp_logan", "sphere", "box", "ramp", "constant", "noise"};
+    return {"head_phantom", "marschner_lobb", "shepp_logan", "sphere", "box", "ramp", "constant", "noise"};
 }
 
 RawGrid generateVolume(const std::string& name, ParamDict& v, std::string& description)
@@ -233,10 +250,34 @@ RawGrid generateVolume(const std::string& name, ParamDict& v, std::string& descr
         if (!near.empty()) msg += "; did you mean \"" + near + "\"?";
         throw v.error("generator", msg + " Expected one of " + joinNames(names));
     }
-    const auto dims = readDims(v);
+    const auto dims = readDims(v, name == "head_phantom" ? 256 : 64);
     std::string params;
     RawGrid g;
-    if (name == "marschner_lobb") {
+    if (name == "head_phantom") {
+        HeadPhantomOptions o;
+        o.blur = v.getDouble("blur", 0.0);
+        if (!(o.blur >= 0 && o.blur <= 16)) throw v.error("blur", "must be in [0, 16] voxels (0: the default)");
+        o.noise = v.getDouble("noise", 0.0);
+        if (!(o.noise >= 0 && o.noise <= 10)) throw v.error("noise", "must be in [0, 10]");
+        o.seed = uint64_t(int64_t(v.getInt("seed", 1)));
+        const std::string output = v.getChoice("output", "intensity", {"intensity", "labels", "mask"});
+        o.output = output == "labels" ? HeadPhantomOutput::Labels
+                   : output == "mask" ? HeadPhantomOutput::Mask : HeadPhantomOutput::Intensity;
+        if (v.has("structures")) {
+            if (o.output != HeadPhantomOutput::Mask) throw v.error("structures", "needs output: mask");
+            o.structures.clear();
+            const auto& labelNames = headLabelNames();
+            for (const std::string& s : v.getStrings("structures", {})) {
+                const auto it = std::find(labelNames.begin(), labelNames.end(), s);
+                if (it == labelNames.end())
+                    throw v.error("structures", "\"" + s + "\" is not a label; expected some of " + joinNames(labelNames));
+                o.structures.insert(int(it - labelNames.begin()));
+            }
+            if (o.structures.empty()) throw v.error("structures", "name at least one label");
+        }
+        g = makeHeadPhantom(dims, o);
+        params = " " + output + (o.noise > 0 ? " noise " + std::to_string(o.noise) + " seed " + std::to_string(o.seed) : "");
+    } else if (name == "marschner_lobb") {
         g = makeMarschnerLobb(dims);
     } else if (name == "shepp_logan") {
         const int antialias = v.getInt("antialias", 4);

@@ -24,7 +24,9 @@ class ParamDict;
 std::vector<std::string> generatorNames();
 
 /// Builds the generator `name` from the `volume` map: `size: N` (cube) or
-/// `dims: [x, y, z]` (default size 64) and the generator's own keys:
+/// `dims: [x, y, z]` (default size 64; head_phantom 256) and the generator's own keys:
+/// `head_phantom` blur (σ in voxels; default max(1 voxel, 1 voxel of 128³)), noise (0, a standard deviation), seed (1),
+/// output (intensity | labels | mask), structures (mask: label names, default [sinus]);
 /// `sphere` radius (0.8), `box` half_size (0.5), `ramp` axis (x|y|z, x),
 /// `constant` value (1), `noise` seed (1).
 /// @param description receives e.g. "generator marschner_lobb 64x64x64"
@@ -39,6 +41,9 @@ double sheppLoganValue(double x, double y, double z);
 /// a multiple of 2^-24 so that float32 holds it exactly.
 float noiseValue(uint64_t seed, uint64_t index);
 
+struct HeadPhantomOptions;
+/// The head phantom of core/head_phantom.h, node-centred (a voxel is 2 / (max dims − 1)).
+RawGrid makeHeadPhantom(const std::array<int64_t, 3>& dims, const HeadPhantomOptions& options);
 RawGrid makeMarschnerLobb(const std::array<int64_t, 3>& dims);
 RawGrid makeSheppLogan(const std::array<int64_t, 3>& dims, int antialias = 4);
 /// max(0, 1 - r / radius): a cone-shaped radial falloff, 1 at the centre.

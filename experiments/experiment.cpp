@@ -117,11 +117,15 @@ std::string jsonQuote(const std::string& s)
 const std::vector<std::string>& metricNames()
 {
     static const std::vector<std::string> names = {"mse",  "rmse",    "max_abs_error", "psnr",    "ssim",
-                                                   "ms_ssim", "flip", "mean_brightness", "coverage"};
+                                                   "ms_ssim", "flip", "mean_brightness", "coverage",
+                                                   "boundary_contrast", "flicker", "flicker_raw"};
     return names;
 }
 
-bool metricNeedsReference(const std::string& name) { return name != "mean_brightness" && name != "coverage"; }
+bool metricNeedsReference(const std::string& name)
+{
+    return name != "mean_brightness" && name != "coverage" && name != "flicker" && name != "flicker_raw";
+}
 
 std::string yamlToJson(const YAML::Node& node)
 {
@@ -244,6 +248,10 @@ ExperimentSpec loadExperiment(const std::string& path)
             if (!near.empty()) msg += "; did you mean \"" + near + "\"?";
             throw d.error("metrics", msg + " Expected some of " + joinNames(metricNames()));
         }
+    if (d.has("sequence")) spec.sequence = readSequence(d.child("sequence"));
+    for (const char* m : {"flicker", "flicker_raw"})
+        if (std::count(spec.metrics.begin(), spec.metrics.end(), m) && !spec.sequence.enabled)
+            throw d.error("metrics", std::string(m) + " needs a sequence: {key: ...} (the frames to compare)");
     spec.compareHdr = d.getChoice("compare", "display", {"display", "hdr"}) == "hdr";
     spec.montage = readMontage(d.child("montage"), spec.title);
     d.markRead("plots");

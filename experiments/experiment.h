@@ -18,13 +18,20 @@
 /// montage: {columns: 3, panel_width: 320, letters: true}
 ///   # or a grid: {grid: {x: dotted.key, y: dotted.key}}
 /// plots: [{name: bright, kind: curves, x: "compositing.weights.*", y: [mean_brightness]}]
+/// sequence: {key: camera.azimuth, video: turntable.mp4, normalise_by: A}
+///   # the renders of each variant as frames over `key`: a video, a GIF preview and the
+///   # metrics flicker and flicker_raw (experiments/claims/sequence_report.h)
 /// @endcode
+///
+/// Metric `boundary_contrast` (experiments/claims/boundary_contrast.h) reads its
+/// reference as the footprint of a labelled structure, e.g. a MIP of the structure's mask.
 ///
 /// Every key is read through ParamDict, so a typo anywhere names file:line:key. Values a
 /// variant or sweep sets are located at the place in this file that set them
 /// (ConfigOrigin::overriddenAt), even when the base config is another file.
 #pragma once
 
+#include "experiments/claims/sequence_report.h"
 #include "experiments/data_root.h"
 #include "experiments/sweep.h"
 
@@ -83,6 +90,7 @@ struct ExperimentSpec {
     bool compareHdr = false;
     MontageSpec montage;
     std::vector<PlotSpec> plots;
+    SequenceSpec sequence;
     std::vector<std::string> paramKeys;  ///< every dotted key a variant sets, first-seen order
 };
 

@@ -2,6 +2,7 @@
 
 #include "core/image_io.h"
 #include "core/image_metrics.h"
+#include "experiments/claims/boundary_contrast.h"
 #include "core/render_config.h"
 #include "core/renderer.h"
 #include "core/tonemap.h"
@@ -327,7 +328,10 @@ std::map<std::string, double> computeMetrics(const ExperimentSpec& spec, const I
                                                    {"psnr", im.psnr}, {"ssim", im.ssim}, {"ms_ssim", im.msSsim.value_or(NAN)},
                                                    {"flip", im.flip}};
         for (const auto& m : spec.metrics)
-            if (metricNeedsReference(m)) out[m] = all.at(m);
+            if (m == "boundary_contrast")
+                out[m] = boundaryContrast(display, *refDisplay).contrast;
+            else if (metricNeedsReference(m))
+                out[m] = all.at(m);
     }
     // Image statistics of the display image: what a viewer sees. A pixel counts as
     // covered when its mean display value reaches kCoveredLevel (13/255): every ray
@@ -743,6 +747,19 @@ RunSummary runExperiment(const RunOptions& options)
         }
     }
 
+    // --- sequences (turntables): flicker, videos, previews ---------------------------------
+    SequenceReport sequences;
+    if (spec.sequence.enabled) {
+        std::vector<SequenceFrame> frames;
+        for (size_t i = 0; i < prepared.size(); ++i)
+            if (records[i].valid && !prepared[i].spec->isReference && prepared[i].params.count(spec.sequence.key))
+                frames.push_back({i, prepared[i].spec->group, std::stod(prepared[i].params.at(spec.sequence.key)),
+                                  (fs::path(prepared[i].dir) / "out.png").string()});
+        sequences = writeSequenceReport(spec.sequence, frames, summary.outDir);
+        for (const auto& [i, m] : sequences.metrics) records[i].metrics.insert(m.begin(), m.end());
+        summary.failures.insert(summary.failures.end(), sequences.failures.begin(), sequences.failures.end());
+    }
+
     // --- metrics.csv: every render with a current record, in experiment order -----------
     std::string csv = joinCsv(csvHeader(spec));
     for (size_t i = 0; i < prepared.size(); ++i)
@@ -889,6 +906,11 @@ RunSummary runExperiment(const RunOptions& options)
           << (git.dirty ? " (with uncommitted changes)" : "") << "; see <a href=\"provenance.json\">provenance.json</a>"
           << " and <a href=\"metrics.csv\">metrics.csv</a>.</p>\n";
         if (montageWritten) h << "<h2>Montage</h2>\n<img class=\"wide\" src=\"montage.png\">\n";
+        if (!sequences.sequences.empty()) h << "<h2>Sequences</h2>\n";
+        for (const auto& s : sequences.sequences)
+            h << "<figure style=\"display:inline-block\"><img src=\"" << html(s.preview) << "\"><figcaption>"
+              << html(s.group) << ": <a href=\"" << html(s.video) << "\">video</a>, mean flicker "
+              << formatNumber("%.3f", s.meanFlicker) << "</figcaption></figure>\n";
         if (!plotFiles.empty()) {
             h << "<h2>Plots</h2>\n";
             for (const auto& f : plotFiles) h << "<img class=\"wide\" src=\"" << html(f) << "\">\n";

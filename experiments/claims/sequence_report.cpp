@@ -1,0 +1,198 @@
+/// @file sequence_report.cpp
+/// @brief Turntable sequences: flicker, videos and previews (sequence_report.h).
+#include "experiments/claims/sequence_report.h"
+
+#include "core/errors.h"
+#include "core/image_io.h"
+#include "core/param_dict.h"
+#include "experiments/stats_file.h"
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fcntl.h>
+#include <limits>
+
+extern char** environ;
+
+namespace ibatm {
+
+namespace fs = std::filesystem;
+
+namespace {
+
+/// Runs argv[0] (looked up on PATH) with its output discarded; "" or why it failed.
+std::string runQuietly(std::vector<std::string> args)
+{
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+    posix_spawn_file_actions_addopen(&actions, 2, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    const int rc = ::posix_spawnp(&pid, args[0].c_str(), &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) return "cannot start " + args[0] + " (is it installed?)";
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
+        return args[0] + " failed (exit " + std::to_string(WIFEXITED(status) ? WEXITSTATUS(status) : -1) + ")";
+    return "";
+}
+
+/// Encodes the numbered frames `pattern` into `out` (by its extension) via a temporary name.
+std::string encode(const std::string& pattern, int fps, const fs::path& out)
+{
+    const fs::path tmp = out.parent_path() / (".tmp." + out.filename().string());
+    std::vector<std::string> args = {"ffmpeg", "-y", "-loglevel", "error", "-framerate", std::to_string(fps),
+                                     "-i", pattern};
+    if (out.extension() == ".gif") {
+        args.insert(args.end(), {"-vf", "split[a][b];[a]palettegen[p];[b][p]paletteuse", "-loop", "0"});
+    } else {
+        // H.264 wants even sizes; yuv420p plays everywhere.
+        args.insert(args.end(), {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
+                                 "-crf", "18"});
+    }
+    args.push_back(tmp.string());
+    if (std::string err = runQuietly(args); !err.empty()) {
+        std::error_code ec;
+        fs::remove(tmp, ec);
+        return err + " writing " + out.filename().string();
+    }
+    fs::rename(tmp, out);
+    return "";
+}
+
+std::string number(double v)
+{
+    if (!std::isfinite(v)) return "";
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.6g", v);
+    return buf;
+}
+
+}  // namespace
+
+SequenceSpec readSequence(ParamDict& p)
+{
+    SequenceSpec s;
+    s.enabled = true;
+    if (!p.has("key")) throw p.error("key", "is required: the swept key that orders the frames");
+    s.key = p.getString("key", "");
+    s.video = p.getString("video", s.video);
+    if (fs::path(s.video).extension() != ".mp4" || fs::path(s.video).has_parent_path())
+        throw p.error("video", "expected a file name ending in .mp4");
+    s.fps = p.getInt("fps", s.fps);
+    if (s.fps < 1 || s.fps > 120) throw p.error("fps", "must be in [1, 120]");
+    s.closed = p.getBool("closed", s.closed);
+    s.normaliseBy = p.getString("normalise_by", "");
+    p.checkUnused();
+    return s;
+}
+
+std::vector<double> secondDifferences(const std::vector<Image>& frames, bool closed)
+{
+    const size_t n = frames.size();
+    std::vector<double> out(n, std::numeric_limits<double>::quiet_NaN());
+    if (n < 3) return out;
+    std::vector<Image> rgb;
+    for (const auto& f : frames) rgb.push_back(toRgb(f));
+    for (size_t t = 1; t < n; ++t) requireSameSize(rgb[0], rgb[t]);
+    for (size_t t = 0; t < n; ++t) {
+        if (!closed && (t == 0 || t + 1 == n)) continue;
+        const auto& prev = rgb[(t + n - 1) % n].pixels;
+        const auto& cur = rgb[t].pixels;
+        const auto& next = rgb[(t + 1) % n].pixels;
+        double sum = 0;
+        for (size_t i = 0; i < cur.size(); ++i) sum += std::abs(double(next[i]) - 2.0 * cur[i] + prev[i]);
+        out[t] = cur.empty() ? 0.0 : sum / double(cur.size());
+    }
+    return out;
+}
+
+SequenceReport writeSequenceReport(const SequenceSpec& spec, const std::vector<SequenceFrame>& frames,
+                                   const std::string& outDir)
+{
+    SequenceReport report;
+    std::map<std::string, std::vector<SequenceFrame>> groups;
+    std::vector<std::string> order;
+    for (const auto& f : frames) {
+        if (!groups.count(f.group)) order.push_back(f.group);
+        groups[f.group].push_back(f);
+    }
+    std::map<std::string, std::vector<double>> raw;
+    for (auto& [group, fs_] : groups) {
+        std::stable_sort(fs_.begin(), fs_.end(), [](const auto& a, const auto& b) { return a.position < b.position; });
+        std::vector<Image> images;
+        for (const auto& f : fs_) images.push_back(readImage(f.png));
+        raw[group] = secondDifferences(images, spec.closed);
+    }
+    const auto mean = [](const std::vector<double>& v) {
+        double s = 0;
+        int n = 0;
+        for (double x : v)
+            if (std::isfinite(x)) s += x, ++n;
+        return n ? s / n : std::numeric_limits<double>::quiet_NaN();
+    };
+    double norm = 1.0;
+    if (!spec.normaliseBy.empty()) {
+        if (!raw.count(spec.normaliseBy))
+            report.failures.push_back("sequence: normalise_by \"" + spec.normaliseBy + "\" has no rendered frames");
+        else
+            norm = mean(raw[spec.normaliseBy]);
+    }
+    const bool normOk = std::isfinite(norm) && norm > 0;
+    const fs::path out(outDir);
+    const std::string stem = fs::path(spec.video).stem().string();
+    std::string csv = "sequence,frames,mean_flicker_raw,mean_flicker,max_flicker,video,preview\n";
+    for (const auto& group : order) {
+        const auto& fs_ = groups[group];
+        const auto& r = raw[group];
+        SequenceSummary s;
+        s.group = group;
+        s.frames = int(fs_.size());
+        s.maxFlicker = 0;
+        for (size_t t = 0; t < fs_.size(); ++t) {
+            const double f = normOk ? r[t] / norm : std::numeric_limits<double>::quiet_NaN();
+            report.metrics[fs_[t].render] = {{"flicker_raw", r[t]}, {"flicker", f}};
+            if (std::isfinite(f)) s.maxFlicker = std::max(s.maxFlicker, f);
+        }
+        s.meanFlickerRaw = mean(r);
+        s.meanFlicker = normOk ? s.meanFlickerRaw / norm : std::numeric_limits<double>::quiet_NaN();
+        // The frames, numbered in order, as links in a scratch folder for ffmpeg.
+        const std::string name = group.empty() ? stem : stem + "_" + group;
+        const fs::path scratch = out / (".frames." + name);
+        std::error_code ec;
+        fs::remove_all(scratch, ec);
+        fs::create_directories(scratch);
+        for (size_t t = 0; t < fs_.size(); ++t) {
+            char num[32];
+            std::snprintf(num, sizeof num, "%05zu.png", t);
+            fs::create_symlink(fs::absolute(fs_[t].png), scratch / num);
+        }
+        const std::string pattern = (scratch / "%05d.png").string();
+        if (std::string err = encode(pattern, spec.fps, out / (name + ".mp4")); err.empty())
+            s.video = name + ".mp4";
+        else
+            report.failures.push_back("sequence " + name + ": " + err);
+        if (std::string err = encode(pattern, spec.fps, out / (name + ".gif")); err.empty())
+            s.preview = name + ".gif";
+        else
+            report.failures.push_back("sequence " + name + ": " + err);
+        fs::remove_all(scratch, ec);
+        csv += group + "," + std::to_string(s.frames) + "," + number(s.meanFlickerRaw) + "," + number(s.meanFlicker) +
+               "," + number(normOk ? s.maxFlicker : NAN) + "," + s.video + "," + s.preview + "\n";
+        report.sequences.push_back(s);
+    }
+    writeTextAtomic((out / "sequences.csv").string(), csv);
+    return report;
+}
+
+}  // namespace ibatm

@@ -1,0 +1,84 @@
+/// @file sequence_report.h
+/// @brief An experiment's renders as sequences over one key (a turntable): a video and
+///        an animated preview per sequence, and the `flicker` of every frame.
+///
+/// @code
+/// sequence:
+///   key: camera.azimuth     # the swept key that orders the frames (required)
+///   video: turntable.mp4    # <stem>_<variant>.mp4 and .gif per named variant (default)
+///   fps: 24                 # frames a second of the video and the preview
+///   closed: true            # the last frame is followed by the first (a full turn)
+///   normalise_by: A         # the variant whose flicker is 1 (e.g. dvr); "" = none
+/// metrics: [flicker, flicker_raw]
+/// @endcode
+///
+/// The frames of a sequence are the renders of one named variant, ordered by the key's
+/// value. For frame t of display images I_t (RGB in [0, 1]):
+///
+///     flicker_raw(t) = mean over pixels and channels of |I_{t+1} − 2 I_t + I_{t−1}|
+///     flicker(t)     = flicker_raw(t) / mean over t' of flicker_raw of `normalise_by`
+///
+/// (indices modulo the frame count when closed; an open sequence's end frames have
+/// none). A rotation at constant speed moves every feature at constant speed, so its
+/// first difference is large but its second is small, while a feature that appears for
+/// one frame and vanishes in the next gives its full contrast twice: the second
+/// difference is the part of the change that smooth rotation does not explain. The
+/// normalisation by DVR's turn of the same data removes what the data and the view
+/// contribute to every mode alike (edges, noise moving with the volume). Videos need
+/// `ffmpeg` on the PATH (H.264 in yuv420p; the preview a GIF with its own palette).
+#pragma once
+
+#include "core/image.h"
+
+#include <cstddef>
+#include <map>
+#include <string>
+#include <vector>
+
+namespace ibatm {
+
+class ParamDict;
+
+struct SequenceSpec {
+    bool enabled = false;
+    std::string key;
+    std::string video = "turntable.mp4";
+    int fps = 24;
+    bool closed = true;
+    std::string normaliseBy;
+};
+
+/// Reads the `sequence` map. @throw ConfigError (file:line:key).
+SequenceSpec readSequence(ParamDict& p);
+
+/// flicker_raw of every frame (NaN at an open sequence's two ends; all NaN for < 3 frames).
+/// @throw ValueError when the frames differ in size.
+std::vector<double> secondDifferences(const std::vector<Image>& frames, bool closed);
+
+/// One render of the experiment as a frame of a sequence.
+struct SequenceFrame {
+    size_t render;       ///< the caller's index of the render
+    std::string group;   ///< its named variant: one sequence each
+    double position;     ///< its value of the key
+    std::string png;     ///< its display image
+};
+
+struct SequenceSummary {
+    std::string group;
+    int frames = 0;
+    double meanFlickerRaw = 0, meanFlicker = 0, maxFlicker = 0;
+    std::string video, preview;  ///< file names in the output folder ("" when not written)
+};
+
+struct SequenceReport {
+    std::map<size_t, std::map<std::string, double>> metrics;  ///< render → flicker, flicker_raw
+    std::vector<SequenceSummary> sequences;
+    std::vector<std::string> failures;  ///< e.g. ffmpeg missing or failing
+};
+
+/// Computes the metrics, writes the videos and previews into `outDir` and
+/// `sequences.csv` (one row per sequence: frames, mean flicker_raw, mean and max flicker).
+SequenceReport writeSequenceReport(const SequenceSpec& spec, const std::vector<SequenceFrame>& frames,
+                                   const std::string& outDir);
+
+}  // namespace ibatm
