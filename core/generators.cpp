@@ -259,7 +259,7 @@ RawGrid generateVolume(const std::string& name, ParamDict& v, std::string& descr
         if (!(o.blur >= 0 && o.blur <= 16)) throw v.error("blur", "must be in [0, 16] voxels (0: the default)");
         o.noise = v.getDouble("noise", 0.0);
         if (!(o.noise >= 0 && o.noise <= 10)) throw v.error("noise", "must be in [0, 10]");
-        o.seed = uint64_t(int64_t(v.getInt("seed", 1)));
+        o.seed = uint64_t(int64_t(v.getInt("noise_seed", 1)));
         const std::string output = v.getChoice("output", "intensity", {"intensity", "labels", "mask"});
         o.output = output == "labels" ? HeadPhantomOutput::Labels
                    : output == "mask" ? HeadPhantomOutput::Mask : HeadPhantomOutput::Intensity;
@@ -276,7 +276,7 @@ RawGrid generateVolume(const std::string& name, ParamDict& v, std::string& descr
             if (o.structures.empty()) throw v.error("structures", "name at least one label");
         }
         g = makeHeadPhantom(dims, o);
-        params = " " + output + (o.noise > 0 ? " noise " + std::to_string(o.noise) + " seed " + std::to_string(o.seed) : "");
+        params = " " + output + (o.noise > 0 ? " noise " + std::to_string(o.noise) + " noise_seed " + std::to_string(o.seed) : "");
     } else if (name == "marschner_lobb") {
         g = makeMarschnerLobb(dims);
     } else if (name == "shepp_logan") {

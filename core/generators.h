@@ -25,7 +25,7 @@ std::vector<std::string> generatorNames();
 
 /// Builds the generator `name` from the `volume` map: `size: N` (cube) or
 /// `dims: [x, y, z]` (default size 64; head_phantom 256) and the generator's own keys:
-/// `head_phantom` blur (σ in voxels; default max(1 voxel, 1 voxel of 128³)), noise (0, a standard deviation), seed (1),
+/// `head_phantom` blur (σ in voxels; default max(1 voxel, 1 voxel of 128³)), noise (0, a standard deviation), noise_seed (1),
 /// output (intensity | labels | mask), structures (mask: label names, default [sinus]);
 /// `sphere` radius (0.8), `box` half_size (0.5), `ramp` axis (x|y|z, x),
 /// `constant` value (1), `noise` seed (1).

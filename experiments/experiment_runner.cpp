@@ -753,8 +753,12 @@ RunSummary runExperiment(const RunOptions& options)
         std::vector<SequenceFrame> frames;
         for (size_t i = 0; i < prepared.size(); ++i)
             if (records[i].valid && !prepared[i].spec->isReference && prepared[i].params.count(spec.sequence.key))
+{
+                auto others = prepared[i].params;
+                others.erase(spec.sequence.key);
                 frames.push_back({i, prepared[i].spec->group, std::stod(prepared[i].params.at(spec.sequence.key)),
-                                  (fs::path(prepared[i].dir) / "out.png").string()});
+                                  std::move(others), (fs::path(prepared[i].dir) / "out.png").string()});
+            }
         sequences = writeSequenceReport(spec.sequence, frames, summary.outDir);
         for (const auto& [i, m] : sequences.metrics) records[i].metrics.insert(m.begin(), m.end());
         summary.failures.insert(summary.failures.end(), sequences.failures.begin(), sequences.failures.end());
@@ -909,7 +913,7 @@ RunSummary runExperiment(const RunOptions& options)
         if (!sequences.sequences.empty()) h << "<h2>Sequences</h2>\n";
         for (const auto& s : sequences.sequences)
             h << "<figure style=\"display:inline-block\"><img src=\"" << html(s.preview) << "\"><figcaption>"
-              << html(s.group) << ": <a href=\"" << html(s.video) << "\">video</a>, mean flicker "
+              << html(s.name) << ": <a href=\"" << html(s.video) << "\">video</a>, mean flicker "
               << formatNumber("%.3f", s.meanFlicker) << "</figcaption></figure>\n";
         if (!plotFiles.empty()) {
             h << "<h2>Plots</h2>\n";

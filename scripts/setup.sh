@@ -11,6 +11,7 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-skimage python3-matplotlib python3-openimageio
   fonts-dejavu-core   # montage captions: OpenImageIO's render_text needs a TrueType font
+  ffmpeg              # turntable videos and GIF previews (experiments/claims/sequence_report.h)
 )
 
 missing=()

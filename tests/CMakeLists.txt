@@ -60,3 +60,11 @@ endif()
 
 # The lane-sampler test compares paths bit for bit: build it as renderer.cpp is built.
 set_source_files_properties(unit/dense_sampler_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
+# A tiny turntable through `ibatm run` (tests/claims/): videos, GIF previews, flicker.
+if(IBATM_SYSTEM_PYTHON)
+  add_test(NAME claims.turntable_tiny
+    COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/claims/check_turntable.py
+            $<TARGET_FILE:ibatm> ${CMAKE_CURRENT_BINARY_DIR}/claims_work)
+  set_tests_properties(claims.turntable_tiny PROPERTIES LABELS claims TIMEOUT 300)
+endif()

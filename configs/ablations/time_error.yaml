@@ -1,8 +1,8 @@
 # Ablation (c): run time against error. Steps from 4 voxels down to 1/8, the float fast
-# path and the float64 reference path, against the smallest-step (1/8) float64 render of
-# the same mode; one curve per mode (solid float, dashed double). The 1/8 double point
-# is the reference itself (error 0) and is left off the log plot. Compared on the HDR
-# EXR, so tone mapping cannot hide an error.
+# path and the float64 reference path, against a step-1/32 float64 render of the same
+# mode: four times finer than the finest point, so every point, the step-1/8 float64 one
+# too, is an error against something it is not. One curve per mode (solid float, dashed
+# double). Compared on the HDR EXR, so tone mapping cannot hide an error.
 experiment: time_error
 title: "Ablation (c): run time against error (headsq CT, 128 x 128)"
 base:  # configs/base/headsq.yaml at 128 x 128
@@ -22,11 +22,11 @@ sweep:
   grid:
     sampling.precision: [float, double]
     sampling.step: {geomspace: [4, 0.125, 6]}
-reference: {caption: "step 1/8, float64", set: {sampling.step: 0.125, sampling.precision: double}}
+reference: {caption: "step 1/32, float64", set: {sampling.step: 0.03125, sampling.precision: double}}
 compare: hdr
 metrics: [rmse, max_abs_error, psnr]
 montage: {enabled: false}
 plots:
   - {name: time_error, kind: curves, x: render_ms, y: [rmse, max_abs_error], series: group,
      style: sampling.precision, label: sampling.step, sort: sampling.step, log_x: true, log_y: true,
-     title: "error against the step-1/8 float64 render (HDR) vs render time"}
+     title: "error against the step-1/32 float64 render (HDR) vs render time"}

@@ -6,6 +6,7 @@
 #include "core/image_io.h"
 #include "core/param_dict.h"
 #include "experiments/stats_file.h"
+#include "experiments/sweep.h"
 
 #include <spawn.h>
 #include <sys/wait.h>
@@ -16,6 +17,7 @@
 #include <filesystem>
 #include <fcntl.h>
 #include <limits>
+#include <set>
 
 extern char** environ;
 
@@ -121,74 +123,89 @@ SequenceReport writeSequenceReport(const SequenceSpec& spec, const std::vector<S
                                    const std::string& outDir)
 {
     SequenceReport report;
-    std::map<std::string, std::vector<SequenceFrame>> groups;
-    std::vector<std::string> order;
+    // The other keys that vary within a variant split it into sequences.
+    std::map<std::string, std::map<std::string, std::set<std::string>>> values;  // group → key → values
+    for (const auto& f : frames)
+        for (const auto& [k, v] : f.others) values[f.group][k].insert(v);
+    const auto conditionOf = [&](const SequenceFrame& f) {
+        std::string c;
+        for (const auto& [k, v] : f.others)
+            if (values[f.group][k].size() > 1) c += (c.empty() ? "" : ",") + k + "=" + v;
+        return c;
+    };
+    using Id = std::pair<std::string, std::string>;  // group, condition
+    std::map<Id, std::vector<SequenceFrame>> sequences;
+    std::vector<Id> order;
     for (const auto& f : frames) {
-        if (!groups.count(f.group)) order.push_back(f.group);
-        groups[f.group].push_back(f);
+        const Id id{f.group, conditionOf(f)};
+        if (!sequences.count(id)) order.push_back(id);
+        sequences[id].push_back(f);
     }
-    std::map<std::string, std::vector<double>> raw;
-    for (auto& [group, fs_] : groups) {
-        std::stable_sort(fs_.begin(), fs_.end(), [](const auto& a, const auto& b) { return a.position < b.position; });
+    std::map<Id, std::vector<double>> raw;
+    for (auto& [id, seq] : sequences) {
+        std::stable_sort(seq.begin(), seq.end(), [](const auto& a, const auto& b) { return a.position < b.position; });
         std::vector<Image> images;
-        for (const auto& f : fs_) images.push_back(readImage(f.png));
-        raw[group] = secondDifferences(images, spec.closed);
+        for (const auto& f : seq) images.push_back(readImage(f.png));
+        raw[id] = secondDifferences(images, spec.closed);
     }
     const auto mean = [](const std::vector<double>& v) {
-        double s = 0;
+        double sum = 0;
         int n = 0;
         for (double x : v)
-            if (std::isfinite(x)) s += x, ++n;
-        return n ? s / n : std::numeric_limits<double>::quiet_NaN();
+            if (std::isfinite(x)) sum += x, ++n;
+        return n ? sum / n : std::numeric_limits<double>::quiet_NaN();
     };
-    double norm = 1.0;
-    if (!spec.normaliseBy.empty()) {
-        if (!raw.count(spec.normaliseBy))
-            report.failures.push_back("sequence: normalise_by \"" + spec.normaliseBy + "\" has no rendered frames");
-        else
-            norm = mean(raw[spec.normaliseBy]);
-    }
-    const bool normOk = std::isfinite(norm) && norm > 0;
     const fs::path out(outDir);
     const std::string stem = fs::path(spec.video).stem().string();
-    std::string csv = "sequence,frames,mean_flicker_raw,mean_flicker,max_flicker,video,preview\n";
-    for (const auto& group : order) {
-        const auto& fs_ = groups[group];
-        const auto& r = raw[group];
+    std::string csv = "sequence,variant,condition,frames,mean_flicker_raw,mean_flicker,max_flicker,video,preview\n";
+    for (const Id& id : order) {
+        const auto& seq = sequences[id];
+        const auto& r = raw[id];
         SequenceSummary s;
-        s.group = group;
-        s.frames = int(fs_.size());
-        s.maxFlicker = 0;
-        for (size_t t = 0; t < fs_.size(); ++t) {
-            const double f = normOk ? r[t] / norm : std::numeric_limits<double>::quiet_NaN();
-            report.metrics[fs_[t].render] = {{"flicker_raw", r[t]}, {"flicker", f}};
+        s.group = id.first;
+        s.condition = id.second;
+        s.name = sanitizeName(stem + (s.group.empty() ? "" : "_" + s.group) +
+                              (s.condition.empty() ? "" : "_" + s.condition));
+        s.frames = int(seq.size());
+        double norm = 1.0;
+        if (!spec.normaliseBy.empty()) {
+            const auto it = raw.find({spec.normaliseBy, s.condition});
+            norm = it == raw.end() ? NAN : mean(it->second);
+            if (it == raw.end())
+                report.failures.push_back("sequence " + s.name + ": normalise_by \"" + spec.normaliseBy +
+                                          "\" has no frames at " + (s.condition.empty() ? "its values" : s.condition));
+        }
+        const bool normOk = std::isfinite(norm) && norm > 0;
+        for (size_t t = 0; t < seq.size(); ++t) {
+            const double f = normOk ? r[t] / norm : NAN;
+            report.metrics[seq[t].render] = {{"flicker_raw", r[t]}, {"flicker", f}};
             if (std::isfinite(f)) s.maxFlicker = std::max(s.maxFlicker, f);
         }
         s.meanFlickerRaw = mean(r);
-        s.meanFlicker = normOk ? s.meanFlickerRaw / norm : std::numeric_limits<double>::quiet_NaN();
+        s.meanFlicker = normOk ? s.meanFlickerRaw / norm : NAN;
         // The frames, numbered in order, as links in a scratch folder for ffmpeg.
-        const std::string name = group.empty() ? stem : stem + "_" + group;
-        const fs::path scratch = out / (".frames." + name);
+        const fs::path scratch = out / (".frames." + s.name);
         std::error_code ec;
         fs::remove_all(scratch, ec);
         fs::create_directories(scratch);
-        for (size_t t = 0; t < fs_.size(); ++t) {
+        for (size_t t = 0; t < seq.size(); ++t) {
             char num[32];
             std::snprintf(num, sizeof num, "%05zu.png", t);
-            fs::create_symlink(fs::absolute(fs_[t].png), scratch / num);
+            fs::create_symlink(fs::absolute(seq[t].png), scratch / num);
         }
         const std::string pattern = (scratch / "%05d.png").string();
-        if (std::string err = encode(pattern, spec.fps, out / (name + ".mp4")); err.empty())
-            s.video = name + ".mp4";
+        if (std::string err = encode(pattern, spec.fps, out / (s.name + ".mp4")); err.empty())
+            s.video = s.name + ".mp4";
         else
-            report.failures.push_back("sequence " + name + ": " + err);
-        if (std::string err = encode(pattern, spec.fps, out / (name + ".gif")); err.empty())
-            s.preview = name + ".gif";
+            report.failures.push_back("sequence " + s.name + ": " + err);
+        if (std::string err = encode(pattern, spec.fps, out / (s.name + ".gif")); err.empty())
+            s.preview = s.name + ".gif";
         else
-            report.failures.push_back("sequence " + name + ": " + err);
+            report.failures.push_back("sequence " + s.name + ": " + err);
         fs::remove_all(scratch, ec);
-        csv += group + "," + std::to_string(s.frames) + "," + number(s.meanFlickerRaw) + "," + number(s.meanFlicker) +
-               "," + number(normOk ? s.maxFlicker : NAN) + "," + s.video + "," + s.preview + "\n";
+        csv += s.name + "," + s.group + ",\"" + s.condition + "\"," + std::to_string(s.frames) + "," +
+               number(s.meanFlickerRaw) + "," + number(s.meanFlicker) + "," + number(normOk ? s.maxFlicker : NAN) +
+               "," + s.video + "," + s.preview + "\n";
         report.sequences.push_back(s);
     }
     writeTextAtomic((out / "sequences.csv").string(), csv);

@@ -12,11 +12,14 @@
 /// metrics: [flicker, flicker_raw]
 /// @endcode
 ///
-/// The frames of a sequence are the renders of one named variant, ordered by the key's
-/// value. For frame t of display images I_t (RGB in [0, 1]):
+/// The frames of a sequence are the renders of one named variant at one value of every
+/// other swept key (e.g. each noise level), ordered by the key's value; its files are
+/// named <stem>_<variant>[_<other key>=<value>...]. For frame t of display images I_t
+/// (RGB in [0, 1]):
 ///
 ///     flicker_raw(t) = mean over pixels and channels of |I_{t+1} − 2 I_t + I_{t−1}|
 ///     flicker(t)     = flicker_raw(t) / mean over t' of flicker_raw of `normalise_by`
+///                      (the sequence of that variant at the same other keys' values)
 ///
 /// (indices modulo the frame count when closed; an open sequence's end frames have
 /// none). A rotation at constant speed moves every feature at constant speed, so its
@@ -58,13 +61,16 @@ std::vector<double> secondDifferences(const std::vector<Image>& frames, bool clo
 /// One render of the experiment as a frame of a sequence.
 struct SequenceFrame {
     size_t render;       ///< the caller's index of the render
-    std::string group;   ///< its named variant: one sequence each
+    std::string group;   ///< its named variant
     double position;     ///< its value of the key
+    std::map<std::string, std::string> others;  ///< the other swept keys' values
     std::string png;     ///< its display image
 };
 
 struct SequenceSummary {
-    std::string group;
+    std::string group;      ///< the named variant
+    std::string condition;  ///< the other keys' values that vary ("volume.noise=0.1"; "" when none)
+    std::string name;       ///< <stem>_<group>[_<condition>], the files' stem
     int frames = 0;
     double meanFlickerRaw = 0, meanFlicker = 0, maxFlicker = 0;
     std::string video, preview;  ///< file names in the output folder ("" when not written)
@@ -77,7 +83,8 @@ struct SequenceReport {
 };
 
 /// Computes the metrics, writes the videos and previews into `outDir` and
-/// `sequences.csv` (one row per sequence: frames, mean flicker_raw, mean and max flicker).
+/// `sequences.csv` (one row per sequence: its variant, condition, frames, mean flicker_raw,
+/// mean and max flicker, the files).
 SequenceReport writeSequenceReport(const SequenceSpec& spec, const std::vector<SequenceFrame>& frames,
                                    const std::string& outDir);
 
