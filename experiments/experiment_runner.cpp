@@ -911,6 +911,10 @@ RunSummary runExperiment(const RunOptions& options)
           << " and <a href=\"metrics.csv\">metrics.csv</a>.</p>\n";
         if (montageWritten) h << "<h2>Montage</h2>\n<img class=\"wide\" src=\"montage.png\">\n";
         if (!sequences.sequences.empty()) h << "<h2>Sequences</h2>\n";
+        for (const auto& s : sequences.sideBySide)
+            h << "<figure><img class=\"wide\" src=\"" << html(s.preview) << "\"><figcaption>every variant"
+              << html(s.condition.empty() ? "" : ", " + s.condition) << ": <a href=\"" << html(s.video)
+              << "\">video</a></figcaption></figure>\n";
         for (const auto& s : sequences.sequences)
             h << "<figure style=\"display:inline-block\"><img src=\"" << html(s.preview) << "\"><figcaption>"
               << html(s.name) << ": <a href=\"" << html(s.video) << "\">video</a>, mean flicker "

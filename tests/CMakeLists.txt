@@ -20,6 +20,8 @@ ibatm_test_suite(ibatm_analytic_tests analytic analytic)
 ibatm_test_suite(ibatm_property_tests property property)
 ibatm_test_suite(ibatm_regression_tests regression regression)
 ibatm_test_suite(ibatm_stress_tests stress stress)
+# The paper's claims: the head phantom, boundary contrast, flicker (tests/claims/).
+ibatm_test_suite(ibatm_claims_tests claims claims)
 # Bad input end to end through the binary (tests/cli/): needs ibatm built first.
 ibatm_test_suite(ibatm_cli_tests cli cli)
 add_dependencies(ibatm_cli_tests ibatm)

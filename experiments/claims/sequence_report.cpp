@@ -49,18 +49,20 @@ std::string runQuietly(std::vector<std::string> args)
     return "";
 }
 
-/// Encodes the numbered frames `pattern` into `out` (by its extension) via a temporary name.
-std::string encode(const std::string& pattern, int fps, const fs::path& out)
+/// Encodes `inputs` (ffmpeg input options), through the filter `first` if any, into `out`
+/// (a GIF with its own palette, or H.264 by its extension) via a temporary name.
+std::string encode(const std::vector<std::string>& inputs, const std::string& first, int fps, const fs::path& out)
 {
     const fs::path tmp = out.parent_path() / (".tmp." + out.filename().string());
-    std::vector<std::string> args = {"ffmpeg", "-y", "-loglevel", "error", "-framerate", std::to_string(fps),
-                                     "-i", pattern};
+    std::vector<std::string> args = {"ffmpeg", "-y", "-loglevel", "error"};
+    args.insert(args.end(), inputs.begin(), inputs.end());
+    const std::string pre = first.empty() ? "" : first + ",";
     if (out.extension() == ".gif") {
-        args.insert(args.end(), {"-vf", "split[a][b];[a]palettegen[p];[b][p]paletteuse", "-loop", "0"});
+        args.insert(args.end(), {"-filter_complex", pre + "split[a][b];[a]palettegen[p];[b][p]paletteuse", "-loop", "0"});
     } else {
         // H.264 wants even sizes; yuv420p plays everywhere.
-        args.insert(args.end(), {"-vf", "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264", "-pix_fmt", "yuv420p",
-                                 "-crf", "18"});
+        args.insert(args.end(), {"-filter_complex", pre + "pad=ceil(iw/2)*2:ceil(ih/2)*2", "-c:v", "libx264",
+                                 "-pix_fmt", "yuv420p", "-crf", "18", "-r", std::to_string(fps)});
     }
     args.push_back(tmp.string());
     if (std::string err = runQuietly(args); !err.empty()) {
@@ -193,12 +195,13 @@ SequenceReport writeSequenceReport(const SequenceSpec& spec, const std::vector<S
             std::snprintf(num, sizeof num, "%05zu.png", t);
             fs::create_symlink(fs::absolute(seq[t].png), scratch / num);
         }
-        const std::string pattern = (scratch / "%05d.png").string();
-        if (std::string err = encode(pattern, spec.fps, out / (s.name + ".mp4")); err.empty())
+        const std::vector<std::string> pattern = {"-framerate", std::to_string(spec.fps), "-i",
+                                                  (scratch / "%05d.png").string()};
+        if (std::string err = encode(pattern, "", spec.fps, out / (s.name + ".mp4")); err.empty())
             s.video = s.name + ".mp4";
         else
             report.failures.push_back("sequence " + s.name + ": " + err);
-        if (std::string err = encode(pattern, spec.fps, out / (s.name + ".gif")); err.empty())
+        if (std::string err = encode(pattern, "", spec.fps, out / (s.name + ".gif")); err.empty())
             s.preview = s.name + ".gif";
         else
             report.failures.push_back("sequence " + s.name + ": " + err);
@@ -209,6 +212,24 @@ SequenceReport writeSequenceReport(const SequenceSpec& spec, const std::vector<S
         report.sequences.push_back(s);
     }
     writeTextAtomic((out / "sequences.csv").string(), csv);
+    // Every variant side by side, one video and preview per condition.
+    std::map<std::string, std::vector<std::string>> byCondition;
+    for (const auto& s : report.sequences)
+        if (!s.video.empty()) byCondition[s.condition].push_back((out / s.video).string());
+    for (const auto& [condition, videos] : byCondition) {
+        if (videos.size() < 2) continue;
+        const std::string name = sanitizeName(stem + (condition.empty() ? "" : "_" + condition));
+        std::vector<std::string> inputs;
+        for (const auto& v : videos) inputs.insert(inputs.end(), {"-i", v});
+        const std::string stack = "hstack=inputs=" + std::to_string(videos.size());
+        if (std::string err = encode(inputs, stack, spec.fps, out / (name + ".mp4")); !err.empty())
+            report.failures.push_back("sequence " + name + ": " + err);
+        else if (std::string e2 = encode({"-i", (out / (name + ".mp4")).string()}, "", spec.fps, out / (name + ".gif"));
+                 !e2.empty())
+            report.failures.push_back("sequence " + name + ": " + e2);
+        else
+            report.sideBySide.push_back({condition, name + ".mp4", name + ".gif"});
+    }
     return report;
 }
 

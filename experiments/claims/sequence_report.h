@@ -76,13 +76,20 @@ struct SequenceSummary {
     std::string video, preview;  ///< file names in the output folder ("" when not written)
 };
 
+/// Every variant's sequence side by side (left to right in the experiment's order).
+struct SideBySide {
+    std::string condition, video, preview;  ///< <stem>[_<condition>].mp4 and .gif
+};
+
 struct SequenceReport {
     std::map<size_t, std::map<std::string, double>> metrics;  ///< render → flicker, flicker_raw
     std::vector<SequenceSummary> sequences;
+    std::vector<SideBySide> sideBySide;
     std::vector<std::string> failures;  ///< e.g. ffmpeg missing or failing
 };
 
-/// Computes the metrics, writes the videos and previews into `outDir` and
+/// Computes the metrics, writes the videos and previews into `outDir` (and, where a
+/// condition has several variants, all of them side by side in <stem>[_<condition>].mp4/.gif) and
 /// `sequences.csv` (one row per sequence: its variant, condition, frames, mean flicker_raw,
 /// mean and max flicker, the files).
 SequenceReport writeSequenceReport(const SequenceSpec& spec, const std::vector<SequenceFrame>& frames,

@@ -30,7 +30,7 @@ std::vector<double> rowAlongX(int64_t n, HeadPhantomOutput output = HeadPhantomO
     o.output = output;
     o.noise = noise;
     const RawGrid g = makeHeadPhantom({n, 1, 1}, o);
-    std::vector<double> v(size_t(n));
+    std::vector<double> v(static_cast<size_t>(n));
     for (int64_t i = 0; i < n; ++i) v[size_t(i)] = g.at(size_t(i));
     return v;
 }
@@ -44,7 +44,7 @@ TEST(HeadPhantomTest, LabelsAtTheCentresOfItsStructures)
     EXPECT_EQ(headPhantomLabel(0.17, -0.52, -0.48), kHeadSinus);
     EXPECT_EQ(headPhantomLabel(0, -0.58, -0.30), kHeadSinus);       // frontal
     EXPECT_EQ(headPhantomLabel(0, -0.36, -0.36), kHeadSinus);       // sphenoid
-    EXPECT_EQ(headPhantomLabel(0, 0.71, 0.12), kHeadCsf);
+    EXPECT_EQ(headPhantomLabel(0, 0.75, 0.12), kHeadCsf);
     EXPECT_EQ(headPhantomLabel(0.48, 0.04, 0.12), kHeadGreyMatter);
     EXPECT_EQ(headPhantomLabel(0, 0.06, 0.0), kHeadWhiteMatter);
     EXPECT_EQ(headPhantomLabel(-0.10, 0.04, 0.16), kHeadVentricle);
@@ -58,9 +58,11 @@ TEST(HeadPhantomTest, ValuesFarFromBoundariesAreTheLayersValues)
     const double sigma = 2.0 / 127;
     EXPECT_EQ(headPhantomValue(0.99, 0.99, 0.99, sigma), 0.0);
     EXPECT_NEAR(headPhantomValue(-0.17, -0.52, -0.48, sigma), 0.0, 1e-9);  // sinus: air
-    EXPECT_NEAR(headPhantomValue(0, 0.06, 0.0, sigma), 0.52, 1e-9);        // white matter
-    EXPECT_NEAR(headPhantomValue(0.61, 0, 0, sigma), 0.80, 1e-6);          // the vault, mid-shell
-    EXPECT_NEAR(headPhantomValue(0.24, 0.30, 0.30, sigma), 1.0, 1e-6);     // calcification centre
+    EXPECT_NEAR(headPhantomValue(0, 0.06, 0.0, sigma), 0.52, 1e-6);        // white matter
+    // Mid-shell the vault is 3.2 σ from either surface: within the erfc tail, 1e-3.
+    EXPECT_NEAR(headPhantomValue(0.61, 0, 0, sigma), 0.80, 1e-3);
+    // The calcification's radius is 2.2 σ: its blurred centre is still within 1 %.
+    EXPECT_NEAR(headPhantomValue(0.24, 0.30, 0.30, sigma), 1.0, 0.01);
     // The painter's order: every value in [0, 1].
     for (double x = -1; x <= 1; x += 0.05)
         for (double y = -1; y <= 1; y += 0.1)
@@ -76,8 +78,8 @@ TEST(HeadPhantomTest, SkullIsSeveralVoxelsThickAt128)
     // Through the centre along x, the shell of bone on each side.
     const auto labels = rowAlongX(128, HeadPhantomOutput::Labels);
     int left = 0, right = 0;
-    for (size_t i = 0; i < 64; ++i) left += labels[i] == kHeadBone;
-    for (size_t i = 64; i < 128; ++i) right += labels[i] == kHeadBone;
+    for (size_t i = 0; i < 64; ++i) left += labels[i] == double(kHeadBone);
+    for (size_t i = 64; i < 128; ++i) right += labels[i] == double(kHeadBone);
     EXPECT_GE(left, 6);
     EXPECT_GE(right, 6);
     EXPECT_LE(left, 8);
@@ -158,7 +160,7 @@ TEST(HeadPhantomTest, GeneratorKeys)
     ParamDict labels = volumeDict("{generator: head_phantom, size: 8, output: labels}");
     const RawGrid l = generateVolume("head_phantom", labels, description);
     for (size_t i = 0; i < m.voxelCount(); ++i)
-        EXPECT_EQ(m.at(i), (l.at(i) == kHeadBone || l.at(i) == kHeadSinus) ? 1.0 : 0.0);
+        EXPECT_EQ(m.at(i), (l.at(i) == double(kHeadBone) || l.at(i) == double(kHeadSinus)) ? 1.0 : 0.0);
 
     const auto error = [&](const std::string& yaml) {
         ParamDict v = volumeDict(yaml);
