@@ -2,11 +2,11 @@
 
 #include "core/image_io.h"
 #include "core/image_metrics.h"
-#include "experiments/claims/boundary_contrast.h"
 #include "core/render_config.h"
 #include "core/renderer.h"
 #include "core/tonemap.h"
 #include "experiments/bound_measures.h"
+#include "experiments/claims/boundary_contrast.h"
 #include "experiments/experiment.h"
 #include "experiments/json_writer.h"
 #include "experiments/montage.h"
@@ -750,18 +750,22 @@ RunSummary runExperiment(const RunOptions& options)
     // --- sequences (turntables): flicker, videos, previews ---------------------------------
     SequenceReport sequences;
     if (spec.sequence.enabled) {
-        std::vector<SequenceFrame> frames;
-        for (size_t i = 0; i < prepared.size(); ++i)
-            if (records[i].valid && !prepared[i].spec->isReference && prepared[i].params.count(spec.sequence.key))
-{
+        try {
+            std::vector<SequenceFrame> frames;
+            for (size_t i = 0; i < prepared.size(); ++i) {
+                if (!records[i].valid || prepared[i].spec->isReference) continue;
                 auto others = prepared[i].params;
-                others.erase(spec.sequence.key);
-                frames.push_back({i, prepared[i].spec->group, std::stod(prepared[i].params.at(spec.sequence.key)),
+                if (others.erase(spec.sequence.key) == 0) continue;
+                frames.push_back({i, prepared[i].spec->group,
+                                  sequencePosition(prepared[i].params.at(spec.sequence.key), prepared[i].spec->name),
                                   std::move(others), (fs::path(prepared[i].dir) / "out.png").string()});
             }
-        sequences = writeSequenceReport(spec.sequence, frames, summary.outDir);
-        for (const auto& [i, m] : sequences.metrics) records[i].metrics.insert(m.begin(), m.end());
-        summary.failures.insert(summary.failures.end(), sequences.failures.begin(), sequences.failures.end());
+            sequences = writeSequenceReport(spec.sequence, frames, summary.outDir);
+            for (const auto& [i, m] : sequences.metrics) records[i].metrics.insert(m.begin(), m.end());
+            summary.failures.insert(summary.failures.end(), sequences.failures.begin(), sequences.failures.end());
+        } catch (const std::exception& e) {
+            summary.failures.push_back(std::string("sequence: ") + e.what());
+        }
     }
 
     // --- metrics.csv: every render with a current record, in experiment order -----------
@@ -918,7 +922,7 @@ RunSummary runExperiment(const RunOptions& options)
         for (const auto& s : sequences.sequences)
             h << "<figure style=\"display:inline-block\"><img src=\"" << html(s.preview) << "\"><figcaption>"
               << html(s.name) << ": <a href=\"" << html(s.video) << "\">video</a>, mean flicker "
-              << formatNumber("%.3f", s.meanFlicker) << "</figcaption></figure>\n";
+              << (std::isfinite(s.meanFlicker) ? formatNumber("%.3f", s.meanFlicker) : "n/a") << "</figcaption></figure>\n";
         if (!plotFiles.empty()) {
             h << "<h2>Plots</h2>\n";
             for (const auto& f : plotFiles) h << "<img class=\"wide\" src=\"" << html(f) << "\">\n";

@@ -14,6 +14,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fcntl.h>
 #include <limits>
@@ -99,6 +100,15 @@ SequenceSpec readSequence(ParamDict& p)
     s.normaliseBy = p.getString("normalise_by", "");
     p.checkUnused();
     return s;
+}
+
+double sequencePosition(const std::string& text, const std::string& render)
+{
+    char* end = nullptr;
+    const double v = std::strtod(text.c_str(), &end);
+    if (text.empty() || *end != '\0' || !std::isfinite(v))
+        throw ValueError(render + ": the sequence key's value \"" + text + "\" is not a number");
+    return v;
 }
 
 std::vector<double> secondDifferences(const std::vector<Image>& frames, bool closed)

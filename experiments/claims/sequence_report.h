@@ -58,6 +58,10 @@ SequenceSpec readSequence(ParamDict& p);
 /// @throw ValueError when the frames differ in size.
 std::vector<double> secondDifferences(const std::vector<Image>& frames, bool closed);
 
+/// A frame's value of the key (the text a sweep set). @throw ValueError naming `render`
+/// when it is not a finite number.
+double sequencePosition(const std::string& text, const std::string& render);
+
 /// One render of the experiment as a frame of a sequence.
 struct SequenceFrame {
     size_t render;       ///< the caller's index of the render

@@ -94,5 +94,14 @@ TEST(SecondDifferenceTest, MatchesAFloat64ReferenceOnRandomFrames)
     }
 }
 
+TEST(SequencePositionTest, NumbersOnly)
+{
+    EXPECT_EQ(sequencePosition("355", "a"), 355.0);
+    EXPECT_EQ(sequencePosition("-2.5", "a"), -2.5);
+    EXPECT_THROW(sequencePosition("x", "a"), ValueError);
+    EXPECT_THROW(sequencePosition("5deg", "a"), ValueError);
+    EXPECT_THROW(sequencePosition("", "a"), ValueError);
+}
+
 }  // namespace
 }  // namespace ibatm
