@@ -6,6 +6,7 @@
 #include "core/renderer.h"
 #include "core/tonemap.h"
 #include "experiments/bound_measures.h"
+#include "experiments/claims/boundary_contrast.h"
 #include "experiments/experiment.h"
 #include "experiments/json_writer.h"
 #include "experiments/montage.h"
@@ -327,7 +328,10 @@ std::map<std::string, double> computeMetrics(const ExperimentSpec& spec, const I
                                                    {"psnr", im.psnr}, {"ssim", im.ssim}, {"ms_ssim", im.msSsim.value_or(NAN)},
                                                    {"flip", im.flip}};
         for (const auto& m : spec.metrics)
-            if (metricNeedsReference(m)) out[m] = all.at(m);
+            if (m == "boundary_contrast")
+                out[m] = boundaryContrast(display, *refDisplay).contrast;
+            else if (metricNeedsReference(m))
+                out[m] = all.at(m);
     }
     // Image statistics of the display image: what a viewer sees. A pixel counts as
     // covered when its mean display value reaches kCoveredLevel (13/255): every ray
@@ -743,6 +747,27 @@ RunSummary runExperiment(const RunOptions& options)
         }
     }
 
+    // --- sequences (turntables): flicker, videos, previews ---------------------------------
+    SequenceReport sequences;
+    if (spec.sequence.enabled) {
+        try {
+            std::vector<SequenceFrame> frames;
+            for (size_t i = 0; i < prepared.size(); ++i) {
+                if (!records[i].valid || prepared[i].spec->isReference) continue;
+                auto others = prepared[i].params;
+                if (others.erase(spec.sequence.key) == 0) continue;
+                frames.push_back({i, prepared[i].spec->group,
+                                  sequencePosition(prepared[i].params.at(spec.sequence.key), prepared[i].spec->name),
+                                  std::move(others), (fs::path(prepared[i].dir) / "out.png").string()});
+            }
+            sequences = writeSequenceReport(spec.sequence, frames, summary.outDir);
+            for (const auto& [i, m] : sequences.metrics) records[i].metrics.insert(m.begin(), m.end());
+            summary.failures.insert(summary.failures.end(), sequences.failures.begin(), sequences.failures.end());
+        } catch (const std::exception& e) {
+            summary.failures.push_back(std::string("sequence: ") + e.what());
+        }
+    }
+
     // --- metrics.csv: every render with a current record, in experiment order -----------
     std::string csv = joinCsv(csvHeader(spec));
     for (size_t i = 0; i < prepared.size(); ++i)
@@ -889,6 +914,15 @@ RunSummary runExperiment(const RunOptions& options)
           << (git.dirty ? " (with uncommitted changes)" : "") << "; see <a href=\"provenance.json\">provenance.json</a>"
           << " and <a href=\"metrics.csv\">metrics.csv</a>.</p>\n";
         if (montageWritten) h << "<h2>Montage</h2>\n<img class=\"wide\" src=\"montage.png\">\n";
+        if (!sequences.sequences.empty()) h << "<h2>Sequences</h2>\n";
+        for (const auto& s : sequences.sideBySide)
+            h << "<figure><img class=\"wide\" src=\"" << html(s.preview) << "\"><figcaption>every variant"
+              << html(s.condition.empty() ? "" : ", " + s.condition) << ": <a href=\"" << html(s.video)
+              << "\">video</a></figcaption></figure>\n";
+        for (const auto& s : sequences.sequences)
+            h << "<figure style=\"display:inline-block\"><img src=\"" << html(s.preview) << "\"><figcaption>"
+              << html(s.name) << ": <a href=\"" << html(s.video) << "\">video</a>, mean flicker "
+              << (std::isfinite(s.meanFlicker) ? formatNumber("%.3f", s.meanFlicker) : "n/a") << "</figcaption></figure>\n";
         if (!plotFiles.empty()) {
             h << "<h2>Plots</h2>\n";
             for (const auto& f : plotFiles) h << "<img class=\"wide\" src=\"" << html(f) << "\">\n";
