@@ -255,6 +255,7 @@ private:
                 tbb::parallel_for(
                     tbb::blocked_range2d<int>(0, h, tile, 0, w, tile),
                     [&](const tbb::blocked_range2d<int>& r) {
+                        if (mWalk.cancel.raised()) return;  // superseded: the caller discards the images
                         auto kernel = makeKernel();
                         constexpr int kPacket = decltype(kernel)::kPacket;
                         constexpr int kSide = kPacketSide<kPacket>;
