@@ -20,10 +20,15 @@ set(IBATM_SANITIZE "" CACHE STRING "Sanitizers: empty, address, undefined, addre
 option(IBATM_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (needs clang; implies ASan+UBSan)" OFF)
 
 # --- dependencies (Debian bookworm packages; see scripts/setup.sh) -------------------
+# What each library is for and when it is loaded: README.md, "Libraries". The ibatm
+# executable links only what every command may need; OpenImageIO, whose package pulls in
+# some 260 shared libraries, lives in modules/ and is dlopen()ed on first use.
 # Debian ships FindOpenVDB.cmake outside CMake's default module path.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
 find_package(OpenVDB 10 REQUIRED)
 find_package(TBB REQUIRED)
+find_package(OpenEXR 3 CONFIG REQUIRED)
+find_package(PNG 1.6 REQUIRED)
 find_package(OpenImageIO 2.4 CONFIG REQUIRED)
 # Debian's OpenImageIO target names /usr/include/opencv4, which need not exist.
 foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
@@ -75,6 +80,7 @@ if(IBATM_BUILD_FUZZERS)
   target_link_options(ibatm_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+add_subdirectory(modules)
 add_subdirectory(core)
 add_subdirectory(measures)
 add_subdirectory(experiments)
@@ -86,6 +92,7 @@ add_subdirectory(experiments)
 set_target_properties(ibatm PROPERTIES ENABLE_EXPORTS ON)
 include(CMakePackageConfigHelpers)
 install(TARGETS ibatm ibatm_plugin_api EXPORT ibatmTargets RUNTIME DESTINATION bin)
+install(TARGETS ibatm_oiio_module LIBRARY DESTINATION lib/ibatm)  # core/module_loader.h looks there
 install(DIRECTORY core measures DESTINATION include/ibatm FILES_MATCHING PATTERN "*.h")
 install(EXPORT ibatmTargets NAMESPACE ibatm:: DESTINATION lib/cmake/ibatm)
 configure_package_config_file(core/cmake/ibatmConfig.cmake.in ${PROJECT_BINARY_DIR}/ibatmConfig.cmake

@@ -5,8 +5,15 @@ add_library(ibatm_core STATIC ${IBATM_CORE_SOURCES})
 add_library(ibatm::core ALIAS ibatm_core)
 target_include_directories(ibatm_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ibatm_core
-  PUBLIC OpenVDB::openvdb TBB::tbb OpenImageIO::OpenImageIO yaml-cpp Eigen3::Eigen ibatm_options
-  PRIVATE ZLIB::ZLIB ${CMAKE_DL_LIBS} ibatm_warnings)
+  PUBLIC OpenVDB::openvdb TBB::tbb yaml-cpp Eigen3::Eigen ibatm_options
+  PRIVATE OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS} ibatm_warnings)
+# OpenImageIO is not linked: core/oiio_on_demand.cpp loads modules/oiio on first use.
+# The build tree is the last place module_loader.cpp looks for a module, so that the
+# test executables (in build/tests) find it too.
+set_source_files_properties(module_loader.cpp PROPERTIES
+  COMPILE_DEFINITIONS "IBATM_MODULE_BUILD_DIR=\"${IBATM_MODULE_OUTPUT_DIR}\"")
+# Whatever links core may load the module: build it first.
+add_dependencies(ibatm_core ibatm_oiio_module)
 
 # What a run-time measure plugin compiles against (core/plugin_api.h): the headers and
 # C++20, no library. The plugin's calls into ibatm bind to the symbols that the ibatm

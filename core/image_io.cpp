@@ -1,8 +1,9 @@
 #include "core/image_io.h"
 
 #include "core/errors.h"
-
-#include <OpenImageIO/imageio.h>
+#include "core/exr_io.h"
+#include "core/oiio_on_demand.h"
+#include "core/png_io.h"
 
 #include <fcntl.h>
 #include <sys/stat.h>
@@ -10,8 +11,7 @@
 #include <algorithm>
 #include <cctype>
 #include <cerrno>
-#include <cmath>
-#include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <filesystem>
 
@@ -21,11 +21,17 @@ namespace {
 
 enum class FileFormat { Exr, Png };
 
-FileFormat formatOf(const std::string& path)
+std::string lowerExtension(const std::string& path)
 {
     std::string ext = std::filesystem::path(path).extension().string();
     std::transform(ext.begin(), ext.end(), ext.begin(),
                    [](unsigned char ch) { return static_cast<char>(std::tolower(ch)); });
+    return ext;
+}
+
+FileFormat formatOf(const std::string& path)
+{
+    const std::string ext = lowerExtension(path);
     if (ext == ".exr") return FileFormat::Exr;
     if (ext == ".png") return FileFormat::Png;
     throw IoError(path,
@@ -87,76 +93,57 @@ private:
     bool mCommitted = false;
 };
 
-/// fsync() so that a full disk or an I/O error shows now rather than after rename.
-void syncFile(const std::string& tmpPath, const std::string& path)
-{
-    const int fd = ::open(tmpPath.c_str(), O_RDONLY);
-    if (fd < 0)
-        throw IoError(path,
-                      std::string("cannot reopen for fsync: ") + std::strerror(errno));
-    const int rc = ::fsync(fd);
-    const int err = errno;
-    ::close(fd);
-    if (rc != 0) throw IoError(path, std::string("fsync failed: ") + std::strerror(err));
-}
-
-void setChannelNames(OIIO::ImageSpec& spec, int channels)
-{
-    switch (channels) {
-        case 1:
-            spec.channelnames = {"Y"};
-            break;
-        case 2:
-            spec.channelnames = {"Y", "A"};
-            spec.alpha_channel = 1;
-            break;
-        case 3:
-            spec.channelnames = {"R", "G", "B"};
-            break;
-        case 4:
-            spec.channelnames = {"R", "G", "B", "A"};
-            spec.alpha_channel = 3;
-            break;
-        default:
-            break;  // OIIO's defaults name the rest channel4, channel5, ...
-    }
-}
-
-std::uint8_t toByte(float v)
-{
-    if (std::isnan(v)) return 0;
-    return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
-}
-
 }  // namespace
 
 Image readImage(const std::string& path)
 {
-    // PNG stores unassociated alpha; keep the file's values rather than premultiplying.
-    OIIO::ImageSpec config;
-    config.attribute("oiio:UnassociatedAlpha", 1);
-    auto in = OIIO::ImageInput::open(path, &config);
-    if (!in) {
-        const std::string why = OIIO::geterror();
-        throw IoError(path,
-                      "cannot read image" + (why.empty() ? std::string() : ": " + why));
+    // By content: EXR and PNG through their own libraries, the rest through
+    // OpenImageIO, loaded only now. A .exr or .png file must be what it says.
+    unsigned char head[8] = {};
+    std::size_t n = 0;
+    if (std::FILE* f = std::fopen(path.c_str(), "rb")) {
+        n = std::fread(head, 1, sizeof(head), f);
+        std::fclose(f);
+    } else {
+        throw IoError(path, std::string("cannot read image: ") + std::strerror(errno));
     }
-    const OIIO::ImageSpec& spec = in->spec();
-    if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 || spec.depth != 1) {
-        throw IoError(path, "not a 2D image with at least one channel");
-    }
-    Image img(spec.width, spec.height, spec.nchannels);
-    if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT,
-                        img.pixels.data())) {
-        throw IoError(path, "cannot decode image: " + in->geterror());
-    }
-    in->close();
-    return img;
+    if (hasExrSignature(head, n)) return decodeExr(path);
+    if (hasPngSignature(head, n)) return decodePng(path);
+    const std::string ext = lowerExtension(path);
+    if (ext == ".exr" || ext == ".png")
+        throw IoError(path, "cannot read image: not " + std::string(ext == ".exr" ? "an EXR" : "a PNG") +
+                                " file (its first bytes are not the format's signature)");
+    return readImageWithOiio(path);
 }
 
 namespace {
 
-/// Writes @a img to @a tmpPath with the writer @a path's extension selects.
+/// Writes @a n bytes to the new file @a tmpPath and fsync()s it, so that a full disk or
+/// an I/O error shows now rather than after the rename.
+void writeBytesFile(const void* data, std::size_t n, const std::string& path, const std::string& tmpPath)
+{
+    requireFolder(path);
+    const int fd = ::open(tmpPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (fd < 0) throw IoError(path, std::string("cannot open for writing: ") + std::strerror(errno));
+    const char* bytes = static_cast<const char*>(data);
+    std::size_t done = 0;
+    while (done < n) {
+        const ssize_t k = ::write(fd, bytes + done, n - done);
+        if (k < 0 && errno == EINTR) continue;
+        if (k <= 0) {
+            const int err = k < 0 ? errno : ENOSPC;
+            ::close(fd);
+            throw IoError(path, std::string("write failed: ") + std::strerror(err));
+        }
+        done += std::size_t(k);
+    }
+    const int rc = ::fsync(fd);
+    const int err = errno;
+    if (::close(fd) != 0 || rc != 0)
+        throw IoError(path, std::string("write failed on close: ") + std::strerror(rc != 0 ? err : errno));
+}
+
+/// Writes @a img to @a tmpPath in the format @a path's extension selects.
 void writeImageFile(const Image& img, const std::string& path, const std::string& tmpPath)
 {
     const FileFormat format = formatOf(path);
@@ -170,59 +157,18 @@ void writeImageFile(const Image& img, const std::string& path, const std::string
                                 std::to_string(img.channels));
     }
     requireFolder(path);
-
-    // The writer is chosen by the target's extension; it then writes to the temporary.
-    auto out = OIIO::ImageOutput::create(path);
-    if (!out) throw IoError(path, "no image writer: " + OIIO::geterror());
-
-    OIIO::ImageSpec spec(
-        img.width, img.height, img.channels,
-        format == FileFormat::Exr ? OIIO::TypeDesc::FLOAT : OIIO::TypeDesc::UINT8);
-    setChannelNames(spec, img.channels);
-    // Store PNG alpha as given; OIIO would otherwise un-premultiply the colour.
-    spec.attribute("oiio:UnassociatedAlpha", 1);
-
-    if (!out->open(tmpPath, spec))
-        throw IoError(path, "cannot open for writing: " + out->geterror());
-    bool ok = false;
     if (format == FileFormat::Exr) {
-        ok = out->write_image(OIIO::TypeDesc::FLOAT, img.pixels.data());
+        const std::vector<char> bytes = encodeExr(img, path);
+        writeBytesFile(bytes.data(), bytes.size(), path, tmpPath);
     } else {
-        std::vector<std::uint8_t> bytes(img.pixels.size());
-        std::transform(img.pixels.begin(), img.pixels.end(), bytes.begin(), toByte);
-        ok = out->write_image(OIIO::TypeDesc::UINT8, bytes.data());
+        const std::vector<unsigned char> bytes = encodePng(img, path);
+        writeBytesFile(bytes.data(), bytes.size(), path, tmpPath);
     }
-    if (!ok) {
-        const std::string why = out->geterror();
-        out->close();
-        throw IoError(path, "write failed: " + why);
-    }
-    if (!out->close() || out->has_error())
-        throw IoError(path, "write failed on close: " + out->geterror());
-    out.reset();
-    syncFile(tmpPath, path);
 }
 
 void writeTextFile(const std::string& text, const std::string& path, const std::string& tmpPath)
 {
-    requireFolder(path);
-    const int fd = ::open(tmpPath.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-    if (fd < 0) throw IoError(path, std::string("cannot open for writing: ") + std::strerror(errno));
-    size_t done = 0;
-    while (done < text.size()) {
-        const ssize_t n = ::write(fd, text.data() + done, text.size() - done);
-        if (n < 0 && errno == EINTR) continue;
-        if (n <= 0) {
-            const int err = n < 0 ? errno : ENOSPC;
-            ::close(fd);
-            throw IoError(path, std::string("write failed: ") + std::strerror(err));
-        }
-        done += size_t(n);
-    }
-    const int rc = ::fsync(fd);
-    const int err = errno;
-    if (::close(fd) != 0 || rc != 0)
-        throw IoError(path, std::string("write failed on close: ") + std::strerror(rc != 0 ? err : errno));
+    writeBytesFile(text.data(), text.size(), path, tmpPath);
 }
 
 }  // namespace

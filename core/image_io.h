@@ -1,6 +1,10 @@
 /// @file image_io.h
-/// @brief Reading any image OpenImageIO understands, and writing EXR/PNG so that a
-///        failed write never leaves a partial file (SPEC.md §5, §8).
+/// @brief Reading images, and writing EXR/PNG so that a failed write never leaves a
+///        partial file (SPEC.md §5, §8).
+///
+/// EXR goes through OpenEXR (core/exr_io.h) and PNG through libpng (core/png_io.h);
+/// other formats are read through OpenImageIO, loaded only when such a file is read
+/// (core/oiio_on_demand.h).
 ///
 /// Writes go to a hidden temporary file in the target's folder and are renamed over
 /// the target only after the writer closed and the data reached the disk (fsync):
@@ -22,15 +26,17 @@
 
 namespace ibatm {
 
-/// Reads the first subimage of any file OpenImageIO reads, converted to float
-/// (8-bit files give value/255, 16-bit value/65535). Values are returned as
-/// stored: no colour-space conversion, and alpha is kept unassociated as in the file.
+/// Reads an image file, recognised by its content: EXR and PNG directly, anything else
+/// OpenImageIO reads through it (its first subimage). Converted to float (8-bit files
+/// give value/255, 16-bit value/65535). Values are returned as stored: no colour-space
+/// conversion, and alpha is kept unassociated as in the file.
 /// @throw IoError naming @a path if it cannot be opened or decoded.
 Image readImage(const std::string& path);
 
 /// Writes @a img by the extension of @a path (case-insensitive):
-/// - `.exr`: 32-bit float (not half), all channels (Y, YA, RGB, RGBA by count);
+/// - `.exr`: 32-bit float (not half), ZIP, all channels (Y, YA, RGB, RGBA by count);
 /// - `.png`: 8-bit, each sample round(clamp(v, 0, 1) * 255), NaN as 0; 1-4 channels.
+/// The bytes are encoded in memory first, then written with one checked write.
 /// The file appears only once completely written (see the file comment).
 /// @throw IoError naming @a path for an unsupported extension, a missing or
 ///        unwritable folder, or any write, close, fsync or rename failure.

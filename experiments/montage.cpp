@@ -1,7 +1,6 @@
 #include "experiments/montage.h"
 
-#include <OpenImageIO/imagebuf.h>
-#include <OpenImageIO/imagebufalgo.h>
+#include "core/oiio_on_demand.h"
 
 #include <algorithm>
 #include <cmath>
@@ -44,9 +43,9 @@ public:
     }
     int width(const std::string& text, int size, bool bold) const
     {
-        const OIIO::ROI r = OIIO::ImageBufAlgo::text_size(text, size, bold ? mBold : mFont);
+        const int w = oiioTextWidth(text, size, bold ? mBold : mFont);
         // Without a font, estimate: DejaVu Sans averages about 0.55 em per character.
-        return r.defined() ? r.width() : int(text.size() * size * 0.55);
+        return w >= 0 ? w : int(text.size() * size * 0.55);
     }
     /// Greedy word wrap to `maxW` pixels.
     std::vector<std::string> wrap(const std::string& text, int size, int maxW) const
@@ -66,14 +65,12 @@ public:
         if (!line.empty()) lines.push_back(line);
         return lines;
     }
-    void draw(OIIO::ImageBuf& dst, int x, int baseline, const std::string& text, int size, const float* colour,
-              bool bold, OIIO::ImageBufAlgo::TextAlignX align = OIIO::ImageBufAlgo::TextAlignX::Left)
+    void draw(Image& dst, int x, int baseline, const std::string& text, int size, const float* colour, bool bold,
+              TextAlign align = TextAlign::Left)
     {
         if (text.empty()) return;
-        if (!OIIO::ImageBufAlgo::render_text(dst, x, baseline, asciiText(text), size, bold ? mBold : mFont,
-                                             OIIO::cspan<float>(colour, 3), align)) {
-            if (mWarning.empty()) mWarning = "montage text not drawn: " + dst.geterror();
-        }
+        const std::string why = oiioDrawText(dst, x, baseline, asciiText(text), size, bold ? mBold : mFont, colour, align);
+        if (!why.empty() && mWarning.empty()) mWarning = "montage text not drawn: " + why;
     }
     const std::string& warning() const { return mWarning; }
 
@@ -81,12 +78,22 @@ private:
     std::string mFont, mBold, mWarning;
 };
 
-OIIO::ImageBuf toBuf(const Image& img)
+void fill(Image& page, const float* colour, const Rect& r)
 {
-    const Image rgb = toRgb(img);
-    OIIO::ImageBuf buf(OIIO::ImageSpec(rgb.width, rgb.height, 3, OIIO::TypeDesc::FLOAT));
-    buf.set_pixels(OIIO::ROI(0, rgb.width, 0, rgb.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, rgb.pixels.data());
-    return buf;
+    for (int y = std::max(r.y, 0); y < std::min(r.y + r.h, page.height); ++y)
+        for (int x = std::max(r.x, 0); x < std::min(r.x + r.w, page.width); ++x)
+            for (int c = 0; c < 3; ++c) page.at(x, y, c) = colour[c];
+}
+
+/// Copies the RGB image @a src onto @a page with its top-left corner at (x, y), clipped.
+void paste(Image& page, int x0, int y0, const Image& src)
+{
+    for (int y = 0; y < src.height; ++y)
+        for (int x = 0; x < src.width; ++x) {
+            const int px = x0 + x, py = y0 + y;
+            if (px < 0 || py < 0 || px >= page.width || py >= page.height) continue;
+            for (int c = 0; c < 3; ++c) page.at(px, py, c) = src.at(x, y, c);
+        }
 }
 
 }  // namespace
@@ -186,31 +193,28 @@ Image renderMontage(const std::vector<MontagePanel>& panels, const MontageOption
     const auto noteLines = text.wrap(options.note, fontSize, contentW);
     const MontageLayout L = layoutMontage(n, panelW, panelH, captionLines, int(noteLines.size()), options);
 
-    OIIO::ImageBuf page(OIIO::ImageSpec(L.width, L.height, 3, OIIO::TypeDesc::FLOAT));
-    const float white[3] = {1, 1, 1}, black[3] = {0, 0, 0}, red[3] = {0.75f, 0, 0};
-    OIIO::ImageBufAlgo::fill(page, white);
+    const float white[3] = {1, 1, 1}, black[3] = {0, 0, 0}, red[3] = {0.75f, 0, 0}, grey[3] = {0.85f, 0.85f, 0.85f};
+    Image page(L.width, L.height, 3, 1.0f);
     const int lineH = lineHeight(L.fontSize);
-    using Align = OIIO::ImageBufAlgo::TextAlignX;
+    using Align = TextAlign;
 
     // --- panels, letters, captions -----------------------------------------------------
     for (int i = 0; i < n; ++i) {
         const Rect& r = L.panels[size_t(i)];
         const MontagePanel& p = panels[size_t(i)];
         if (p.image.width > 0) {
-            OIIO::ImageBuf src = toBuf(p.image);
-            OIIO::ImageBuf scaled = src;
-            if (p.image.width != panelW || p.image.height != panelH)
-                scaled = OIIO::ImageBufAlgo::resize(src, "", 0, OIIO::ROI(0, panelW, 0, panelH, 0, 1, 0, 3));
-            OIIO::ImageBufAlgo::paste(page, r.x, r.y, 0, 0, scaled);
+            const Image rgb = toRgb(p.image);
+            paste(page, r.x, r.y,
+                  rgb.width == panelW && rgb.height == panelH ? rgb : oiioResize(rgb, panelW, panelH));
         } else {
-            OIIO::ImageBufAlgo::fill(page, {0.85f, 0.85f, 0.85f}, OIIO::ROI(r.x, r.x + r.w, r.y, r.y + r.h));
+            fill(page, grey, r);
         }
         const int letterSize = std::clamp(panelW / 9, 14, 40);
         text.draw(page, r.x + letterSize / 3, r.y + letterSize * 6 / 5, p.letter, letterSize, white, true);
         const Rect& c = L.captions[size_t(i)];
         for (size_t k = 0; k < captions[size_t(i)].size(); ++k)
             text.draw(page, c.x + c.w / 2, c.y + int(k + 1) * lineH - lineH / 4, captions[size_t(i)][k], L.fontSize,
-                      black, false, Align::Center);
+                      black, false, Align::Centre);
     }
 
     // --- title, grid headers, note -----------------------------------------------------
@@ -222,7 +226,7 @@ Image renderMontage(const std::vector<MontagePanel>& panels, const MontageOption
         for (size_t c = 0; c < L.columnHeaders.size(); ++c) {
             const Rect& h = L.columnHeaders[c];
             text.draw(page, h.x + h.w / 2, h.y + lineH * 3 / 4, options.columnHeaders[c], L.fontSize, black, true,
-                      Align::Center);
+                      Align::Centre);
         }
         for (size_t r = 0; r < L.rowHeaders.size(); ++r) {
             const Rect& h = L.rowHeaders[r];
@@ -234,9 +238,7 @@ Image renderMontage(const std::vector<MontagePanel>& panels, const MontageOption
         text.draw(page, L.note.x, L.note.y + int(k + 1) * lineH - lineH / 4, noteLines[k], L.fontSize, red, false);
 
     if (warning) *warning = text.warning();
-    Image out(L.width, L.height, 3);
-    page.get_pixels(OIIO::ROI(0, L.width, 0, L.height, 0, 1, 0, 3), OIIO::TypeDesc::FLOAT, out.pixels.data());
-    return out;
+    return page;
 }
 
 }  // namespace ibatm

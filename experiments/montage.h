@@ -7,7 +7,8 @@
 /// ablation) replaces letters by column and row headers with the two weights' values.
 ///
 /// Text is drawn with OpenImageIO's ImageBufAlgo::render_text (FreeType) in DejaVu Sans
-/// from Debian's fonts-dejavu-core (scripts/setup.sh installs it). Layout is separate from
+/// from Debian's fonts-dejavu-core (scripts/setup.sh installs it); OpenImageIO is loaded
+/// for it on the first montage (core/oiio_on_demand.h). Layout is separate from
 /// drawing (layoutMontage), so its geometry is tested without fonts.
 #pragma once
 

@@ -2,10 +2,12 @@
 
 #include "core/checksum.h"
 
+#include <OpenEXR/OpenEXRConfig.h>
 #include <OpenImageIO/oiioversion.h>
 #include <Eigen/Core>
 #include <openvdb/version.h>
 #include <oneapi/tbb/version.h>
+#include <png.h>
 #include <sys/utsname.h>
 
 #include <array>
@@ -100,7 +102,9 @@ void writeBuildAndMachine(JsonWriter& json)
     json.endObject();
 
     json.key("libraries").beginObject();
-    json.field("openimageio", OIIO_VERSION_STRING);
+    json.field("openexr", OPENEXR_VERSION_STRING);
+    json.field("libpng", PNG_LIBPNG_VER_STRING);
+    json.field("openimageio", OIIO_VERSION_STRING);  // modules/oiio, loaded on demand
     json.field("openvdb", OPENVDB_LIBRARY_VERSION_STRING);
     json.field("tbb", TBB_VERSION_STRING);
     json.field("eigen", std::to_string(EIGEN_WORLD_VERSION) + "." + std::to_string(EIGEN_MAJOR_VERSION) + "." +

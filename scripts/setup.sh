@@ -6,7 +6,8 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libopenvdb-dev libboost-iostreams-dev libtbb-dev
-  libopenimageio-dev openimageio-tools
+  libopenexr-dev libpng-dev   # EXR and PNG, written and read directly (core/exr_io.h, png_io.h)
+  libopenimageio-dev openimageio-tools   # other formats and montage text, loaded on demand (modules/oiio)
   libyaml-cpp-dev libeigen3-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-skimage python3-matplotlib python3-openimageio

@@ -105,5 +105,34 @@ TEST(Montage, DrawnPageMatchesTheLayoutAndKeepsThePanels)
     EXPECT_EQ(page.at(1, 1, 0), 1.0f);  // white page
 }
 
+TEST(Montage, TextIsDrawnThroughTheOpenImageIoModule)
+{
+    if (montageFont(false).empty()) GTEST_SKIP() << "no DejaVu Sans (fonts-dejavu-core)";
+    std::vector<MontagePanel> panels;
+    for (int i = 0; i < 2; ++i) panels.push_back({Image(60, 40, 3, 0.0f), panelLetter(i), "cap" + std::to_string(i)});
+    MontageOptions o;
+    o.title = "A title";
+    std::string warning = "unset";
+    const Image page = renderMontage(panels, o, &warning);
+    EXPECT_EQ(warning, "");
+    const MontageLayout L = layoutMontage(2, 60, 40, 1, 0, o);
+    ASSERT_EQ(page.width, L.width);
+    ASSERT_EQ(page.height, L.height);
+    // Black text on the white page under each panel and in the title; a white letter on
+    // each black panel.
+    auto darkPixels = [&](const Rect& r) {
+        int n = 0;
+        for (int y = r.y; y < r.y + r.h; ++y)
+            for (int x = r.x; x < r.x + r.w; ++x) n += page.at(x, y, 0) < 0.5f;
+        return n;
+    };
+    auto lightPixels = [&](const Rect& r) { return r.w * r.h - darkPixels(r); };
+    EXPECT_GT(darkPixels(L.title), 20);
+    for (int i = 0; i < 2; ++i) {
+        EXPECT_GT(darkPixels(L.captions[size_t(i)]), 20) << i;
+        EXPECT_GT(lightPixels(L.panels[size_t(i)]), 10) << i;
+    }
+}
+
 }  // namespace
 }  // namespace ibatm
