@@ -3,8 +3,6 @@
 #include "experiments/commands.h"
 #include "core/errors.h"
 
-#include <openvdb/openvdb.h>
-
 #include <cstdio>
 #include <exception>
 #include <iostream>
@@ -27,7 +25,6 @@ int main(int argc, char** argv)
     const auto it = commands.find(all[0]);
     try {
         if (it == commands.end()) throw UsageError("unknown command \"" + all[0] + "\"; see ibatm --help");
-        openvdb::initialize();
         return it->second(Args(all.begin() + 1, all.end()));
     } catch (const Error& e) {
         std::cerr << "ibatm: error: " << e.what() << "\n";
