@@ -21,8 +21,8 @@ option(IBATM_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (needs cla
 
 # --- dependencies (Debian bookworm packages; see scripts/setup.sh) -------------------
 # What each library is for and when it is loaded: README.md, "Libraries". The ibatm
-# executable links only what every command may need; OpenImageIO, whose package pulls in
-# some 260 shared libraries, lives in modules/ and is dlopen()ed on first use.
+# executable links only what every command may need; OpenImageIO (whose package pulls in
+# some 260 shared libraries) and OpenVDB live in modules/ and are dlopen()ed on first use.
 # Debian ships FindOpenVDB.cmake outside CMake's default module path.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
 find_package(OpenVDB 10 REQUIRED)
@@ -80,8 +80,10 @@ if(IBATM_BUILD_FUZZERS)
   target_link_options(ibatm_options INTERFACE -fsanitize=address,undefined)
 endif()
 
-add_subdirectory(modules)
+# ibatm's modules (modules/) land beside build/ibatm, where core/module_loader.h looks.
+set(IBATM_MODULE_OUTPUT_DIR ${PROJECT_BINARY_DIR})
 add_subdirectory(core)
+add_subdirectory(modules)
 add_subdirectory(measures)
 add_subdirectory(experiments)
 
@@ -92,7 +94,7 @@ add_subdirectory(experiments)
 set_target_properties(ibatm PROPERTIES ENABLE_EXPORTS ON)
 include(CMakePackageConfigHelpers)
 install(TARGETS ibatm ibatm_plugin_api EXPORT ibatmTargets RUNTIME DESTINATION bin)
-install(TARGETS ibatm_oiio_module LIBRARY DESTINATION lib/ibatm)  # core/module_loader.h looks there
+install(TARGETS ibatm_oiio_module ibatm_vdb_module LIBRARY DESTINATION lib/ibatm)  # core/module_loader.h looks there
 install(DIRECTORY core measures DESTINATION include/ibatm FILES_MATCHING PATTERN "*.h")
 install(EXPORT ibatmTargets NAMESPACE ibatm:: DESTINATION lib/cmake/ibatm)
 configure_package_config_file(core/cmake/ibatmConfig.cmake.in ${PROJECT_BINARY_DIR}/ibatmConfig.cmake

@@ -1,19 +1,24 @@
 # ibatm_core: volumes, sampling, cameras, compositing, images, metrics, config.
 # Sources are globbed so that adding a module is adding its files.
 file(GLOB IBATM_CORE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# OpenVDB's side of VdbField goes into modules/vdb (libibatm_vdb.so), loaded on demand.
+set(IBATM_OPENVDB_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/openvdb_field.cpp ${CMAKE_CURRENT_SOURCE_DIR}/vdb_reader.cpp
+  CACHE INTERNAL "core sources that need OpenVDB")
+list(REMOVE_ITEM IBATM_CORE_SOURCES ${IBATM_OPENVDB_SOURCES})
 add_library(ibatm_core STATIC ${IBATM_CORE_SOURCES})
 add_library(ibatm::core ALIAS ibatm_core)
 target_include_directories(ibatm_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ibatm_core
-  PUBLIC OpenVDB::openvdb TBB::tbb yaml-cpp Eigen3::Eigen ibatm_options
+  PUBLIC TBB::tbb yaml-cpp Eigen3::Eigen ibatm_options
   PRIVATE OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS} ibatm_warnings)
-# OpenImageIO is not linked: core/oiio_on_demand.cpp loads modules/oiio on first use.
+# Neither OpenImageIO nor OpenVDB is linked: core/oiio_on_demand.cpp and vdb_on_demand.cpp
+# load modules/oiio and modules/vdb on first use.
 # The build tree is the last place module_loader.cpp looks for a module, so that the
 # test executables (in build/tests) find it too.
 set_source_files_properties(module_loader.cpp PROPERTIES
   COMPILE_DEFINITIONS "IBATM_MODULE_BUILD_DIR=\"${IBATM_MODULE_OUTPUT_DIR}\"")
-# Whatever links core may load the module: build it first.
-add_dependencies(ibatm_core ibatm_oiio_module)
+# Whatever links core may load the modules: build them first.
+add_dependencies(ibatm_core ibatm_oiio_module ibatm_vdb_module)
 
 # What a run-time measure plugin compiles against (core/plugin_api.h): the headers and
 # C++20, no library. The plugin's calls into ibatm bind to the symbols that the ibatm

@@ -1,6 +1,10 @@
 #include "core/macro_grid.h"
 
-#include "core/vdb_field.h"
+// The VDB constructor needs OpenVDB, which the ibatm executable does not link: this file
+// is compiled a second time, with IBATM_VDB_MODULE, into libibatm_vdb.so (modules/vdb).
+#ifdef IBATM_VDB_MODULE
+#include "core/openvdb_field.h"
+#endif
 
 #include <tbb/parallel_for.h>
 
@@ -108,7 +112,8 @@ MacroGrid::MacroGrid(const DenseField& field)
     finish(raw);
 }
 
-MacroGrid::MacroGrid(const VdbField& field)
+#ifdef IBATM_VDB_MODULE
+MacroGrid::MacroGrid(const OpenVdbField& field)
 {
     const VolumeGeometry& geom = field.geometry();
     const auto d = geom.dims;
@@ -163,5 +168,6 @@ MacroGrid::MacroGrid(const VdbField& field)
     }
     finish(raw);
 }
+#endif  // IBATM_VDB_MODULE
 
 }  // namespace ibatm

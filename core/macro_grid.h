@@ -17,7 +17,7 @@
 
 namespace ibatm {
 
-class VdbField;
+class OpenVdbField;
 
 class MacroGrid {
 public:
@@ -30,7 +30,8 @@ public:
     };
 
     explicit MacroGrid(const DenseField& field);
-    explicit MacroGrid(const VdbField& field);
+    /// Compiled into libibatm_vdb.so only (modules/vdb): OpenVDB is loaded on demand.
+    explicit MacroGrid(const OpenVdbField& field);
 
     /// Level 0: fine cells of kCell voxels; each level above: cells twice as wide, the
     /// union of the 2³ cells below, so a ray crosses wide empty space in a few steps.

@@ -1,5 +1,12 @@
 /// @file vdb_field.h
-/// @brief A scalar OpenVDB grid sampled sparsely through its tree (SPEC §1–2).
+/// @brief A scalar OpenVDB grid sampled sparsely through its tree (SPEC §1–2): what
+///        the renderer sees of it, without OpenVDB's headers or library.
+///
+/// OpenVDB costs about 90 ms of CPU to load and initialise, most of what `ibatm` would
+/// spend starting up, so the ibatm executable does not link it: the OpenVDB side of a
+/// VdbField (core/openvdb_field.h) lives in libibatm_vdb.so, loaded by the first
+/// readVdb() (core/vdb_reader.h). This interface is all that the rest of core calls;
+/// its implementation's functions are reached through virtual calls only.
 ///
 /// The grid is never densified. The box of voxel centres is the active-voxel
 /// bounding box; inside it, inactive voxels read as the background. Values are
@@ -12,78 +19,83 @@
 
 #include "core/volume.h"
 
-#include <openvdb/openvdb.h>
-
 #include <array>
+#include <cstdint>
 #include <memory>
-#include <optional>
 #include <string>
 
 namespace ibatm {
 
+class MacroGrid;
+
 class VdbField {
 public:
-    /// Takes a FloatGrid or DoubleGrid (anything else: IoError naming `path`).
-    /// The grid's transform must be an axis-aligned scale and translation.
-    VdbField(openvdb::GridBase::Ptr grid, const std::string& path,
-             std::optional<std::array<double, 2>> window);
-
-    const VolumeGeometry& geometry() const { return mGeom; }
-    const VolumeStats& stats() const { return mStats; }
-    const std::string& gridName() const { return mGridName; }
-
-    /// Replaces the grid transform's spacing and origin (config `spacing`/`origin`).
-    void setWorld(const std::array<double, 3>& spacing, const std::array<double, 3>& origin);
-    /// Sets VolumeStats::source and ::checksum (the loader knows the file, not the grid).
-    void setSource(const std::string& source, const std::string& checksum);
-
-    void computeGradients();
-    bool hasGradients() const { return bool(mGradient); }
-    double gradientMax() const { return mGradientMax; }
+    /// One thread's accessors into the grids (core/openvdb_field.h implements it).
+    class SamplerImpl {
+    public:
+        virtual ~SamplerImpl() = default;
+        virtual std::unique_ptr<SamplerImpl> clone() const = 0;  ///< fresh accessors
+        virtual float value(float x, float y, float z) const = 0;
+        virtual void gradient(float x, float y, float z, float out[3]) const = 0;
+        virtual double valueDouble(double x, double y, double z) const = 0;
+        virtual void gradientDouble(double x, double y, double z, double out[3]) const = 0;
+        virtual double voxelDouble(int64_t i, int64_t j, int64_t k) const = 0;
+    };
 
     /// Per-thread sampling state. Coordinates are box-local index coordinates in
     /// [0, dims-1] (local = index - indexMin), as for DenseSampler.
     /// A copy gets accessors of its own, so copying a Sampler into each task is safe.
     class Sampler {
     public:
-        explicit Sampler(const VdbField& field);
-        Sampler(const Sampler& other);
-        Sampler& operator=(const Sampler& other);
-        Sampler(Sampler&&) noexcept;
-        Sampler& operator=(Sampler&&) noexcept;
-        ~Sampler();
+        explicit Sampler(const VdbField& field) : mImpl(field.newSampler()) {}
+        Sampler(const Sampler& other) : mImpl(other.mImpl->clone()) {}
+        Sampler& operator=(const Sampler& other)
+        {
+            if (this != &other) mImpl = other.mImpl->clone();
+            return *this;
+        }
+        Sampler(Sampler&&) noexcept = default;
+        Sampler& operator=(Sampler&&) noexcept = default;
+        ~Sampler() = default;
         /// Trilinear s.
-        float value(float x, float y, float z) const;
+        float value(float x, float y, float z) const { return mImpl->value(x, y, z); }
         /// Trilinear ∇s/G (needs computeGradients()).
-        void gradient(float x, float y, float z, float out[3]) const;
+        void gradient(float x, float y, float z, float out[3]) const { mImpl->gradient(x, y, z, out); }
         /// The same in double, from the grid's own values; gradient computed on the fly
         /// from the SPEC §2 stencil (for the reference path and tests).
-        double valueDouble(double x, double y, double z) const;
-        void gradientDouble(double x, double y, double z, double out[3]) const;
+        double valueDouble(double x, double y, double z) const { return mImpl->valueDouble(x, y, z); }
+        void gradientDouble(double x, double y, double z, double out[3]) const
+        {
+            mImpl->gradientDouble(x, y, z, out);
+        }
         /// The normalised value of one voxel (box-local index), in double.
-        double voxelDouble(int64_t i, int64_t j, int64_t k) const;
+        double voxelDouble(int64_t i, int64_t j, int64_t k) const { return mImpl->voxelDouble(i, j, k); }
 
     private:
-        friend class VdbField;  // computeGradients() reuses the stencil of Impl
-        struct Impl;
-        std::unique_ptr<Impl> mImpl;
+        std::unique_ptr<SamplerImpl> mImpl;
     };
+
+    virtual ~VdbField() = default;
+
+    virtual const VolumeGeometry& geometry() const = 0;
+    virtual const VolumeStats& stats() const = 0;
+    virtual const std::string& gridName() const = 0;
+
+    /// Replaces the grid transform's spacing and origin (config `spacing`/`origin`).
+    virtual void setWorld(const std::array<double, 3>& spacing, const std::array<double, 3>& origin) = 0;
+    /// Sets VolumeStats::source and ::checksum (the loader knows the file, not the grid).
+    virtual void setSource(const std::string& source, const std::string& checksum) = 0;
+
+    virtual void computeGradients() = 0;
+    virtual bool hasGradients() const = 0;
+    virtual double gradientMax() const = 0;
+
+    /// The skipping grid of this field (with gradient bounds once computeGradients() ran).
+    virtual std::shared_ptr<const MacroGrid> macroGrid() const = 0;
+
     Sampler sampler() const { return Sampler(*this); }
-
-    /// The grid's values as float, unnormalised (for building a MacroGrid).
-    const openvdb::FloatGrid& floatGrid() const { return *mFloat; }
-    /// ∇s/G per voxel; null until computeGradients().
-    const openvdb::Vec3fGrid* gradientGrid() const { return mGradient.get(); }
-
-private:
-    friend class Sampler;
-    openvdb::GridBase::Ptr mGrid;           // FloatGrid or DoubleGrid, as loaded
-    openvdb::FloatGrid::Ptr mFloat;         // the same values as float (shared when already float)
-    openvdb::Vec3fGrid::Ptr mGradient;      // ∇s/G, null until computeGradients()
-    VolumeGeometry mGeom;
-    VolumeStats mStats;
-    std::string mGridName;
-    double mGradientMax = 0;
+    /// A new thread's accessors (what Sampler is made of).
+    virtual std::unique_ptr<SamplerImpl> newSampler() const = 0;
 };
 
 }  // namespace ibatm

@@ -1,5 +1,6 @@
 /// @file vdb_reader.cpp
-#include "core/vdb_reader.h"
+/// @brief readOpenVdb: the file reading behind readVdb(), in libibatm_vdb.so.
+#include "core/openvdb_field.h"
 
 #include "core/errors.h"
 
@@ -9,8 +10,8 @@
 
 namespace ibatm {
 
-std::shared_ptr<VdbField> readVdb(const std::string& path, const std::string& gridName,
-                                  std::optional<std::array<double, 2>> window)
+std::shared_ptr<VdbField> readOpenVdb(const std::string& path, const std::string& gridName,
+                                      std::optional<std::array<double, 2>> window)
 {
     // Idempotent; registers the grid types the file reader needs.
     openvdb::initialize();
@@ -54,7 +55,7 @@ std::shared_ptr<VdbField> readVdb(const std::string& path, const std::string& gr
     } catch (const openvdb::Exception& e) {
         throw IoError(path, std::string("cannot read: ") + e.what());
     }
-    return std::make_shared<VdbField>(grid, path, window);
+    return std::make_shared<OpenVdbField>(grid, path, window);
 }
 
 }  // namespace ibatm

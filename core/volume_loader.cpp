@@ -46,7 +46,7 @@ bool Volume::hasGradients() const
 void Volume::buildMacroGrid()
 {
     if (macro && (mMacroHasGradients || !hasGradients())) return;
-    macro = dense ? std::make_shared<const MacroGrid>(*dense) : std::make_shared<const MacroGrid>(*vdb);
+    macro = dense ? std::make_shared<const MacroGrid>(*dense) : vdb->macroGrid();
     mMacroHasGradients = hasGradients();
 }
 

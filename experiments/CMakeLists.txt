@@ -23,4 +23,4 @@ endif()
 
 # Measurement programs (not tests): results/stability/ is made with ibatm_convergence.
 add_executable(ibatm_convergence tools/convergence.cpp)
-target_link_libraries(ibatm_convergence PRIVATE ibatm_experiments ibatm_warnings)
+target_link_libraries(ibatm_convergence PRIVATE ibatm_experiments ibatm_vdb_objects ibatm_warnings)

@@ -8,7 +8,10 @@ function(ibatm_test_suite name folder label)
     return()
   endif()
   add_executable(${name} ${srcs})
-  target_link_libraries(${name} PRIVATE ibatm_experiments GTest::gtest GTest::gtest_main ibatm_warnings)
+  # The VDB code linked in (not loaded from libibatm_vdb.so): the tests write and read
+  # .vdb files with OpenVDB themselves.
+  target_link_libraries(${name} PRIVATE ibatm_experiments ibatm_vdb_objects GTest::gtest GTest::gtest_main
+    ibatm_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     IBATM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IBATM_BINARY_DIR="${PROJECT_BINARY_DIR}")

@@ -2,6 +2,7 @@
 # render path, per mode, measure set, voxel layout and skipping.
 find_package(benchmark REQUIRED)
 add_executable(ibatm_bench_render render_bench.cpp)
-target_link_libraries(ibatm_bench_render PRIVATE ibatm_measures ibatm_core benchmark::benchmark ibatm_warnings)
+target_link_libraries(ibatm_bench_render PRIVATE ibatm_measures ibatm_core ibatm_vdb_objects benchmark::benchmark
+  ibatm_warnings)
 target_compile_definitions(ibatm_bench_render PRIVATE IBATM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set_target_properties(ibatm_bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

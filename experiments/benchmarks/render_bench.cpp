@@ -12,6 +12,7 @@
 #include "core/generators.h"
 #include "core/nrrd_reader.h"
 #include "core/param_dict.h"
+#include "core/openvdb_field.h"
 #include "core/vdb_reader.h"
 #include "core/renderer.h"
 #include "measures/register_builtin.h"
@@ -247,7 +248,7 @@ void sparseVdb(benchmark::State& state, Mode mode)
     static std::map<int, Volume> cache;
     const int padded = int(state.range(0));
     if (!cache.count(padded)) {
-        const auto field = readVdb(path, "", std::nullopt);
+        const auto field = std::dynamic_pointer_cast<OpenVdbField>(readVdb(path, "", std::nullopt));
         openvdb::FloatGrid::Ptr grid = field->floatGrid().deepCopy();
         const openvdb::CoordBBox box = grid->evalActiveVoxelBoundingBox();
         if (padded) {
@@ -257,7 +258,7 @@ void sparseVdb(benchmark::State& state, Mode mode)
         }
         Volume v;
         const VolumeStats& st = field->stats();
-        v.vdb = std::make_shared<VdbField>(grid, path, std::array<double, 2>{st.windowLo, st.windowHi});
+        v.vdb = std::make_shared<OpenVdbField>(grid, path, std::array<double, 2>{st.windowLo, st.windowHi});
         cache[padded] = v;
     }
     Volume& vol = cache[padded];

@@ -1,10 +1,14 @@
 // What the `ibatm` binary loads (README.md, "Libraries"): OpenImageIO, whose package
-// pulls in some 260 shared libraries, is neither linked (DT_NEEDED) nor loaded by
-// --help, measures or a render that writes EXR and PNG; only a command that needs it
-// (compare of a TIFF, a montage) loads it, from the module beside the executable.
+// pulls in some 260 shared libraries, and OpenVDB are neither linked (DT_NEEDED) nor
+// loaded by --help, measures or a render of a built-in volume that writes EXR and PNG;
+// only a command that needs one (compare of a TIFF, a montage, a .vdb volume) loads it,
+// from the module beside the executable.
 #include <gtest/gtest.h>
 
 #include "common/tiff_fixture.h"
+
+#include <openvdb/io/File.h>
+#include <openvdb/openvdb.h>
 
 #include <elf.h>
 #include <fcntl.h>
@@ -113,19 +117,20 @@ protected:
     fs::path mDir;
 };
 
-TEST_F(StartupLibraries, TheExecutableDoesNotLinkOpenImageIo)
+TEST_F(StartupLibraries, TheExecutableDoesNotLinkOpenImageIoOrOpenVdb)
 {
     const std::vector<std::string> needed = neededLibraries(IBATM_EXE);
     ASSERT_FALSE(needed.empty()) << "no DT_NEEDED entries read from " << IBATM_EXE;
     bool libc = false;
     for (const std::string& lib : needed) {
         EXPECT_EQ(lib.find("OpenImageIO"), std::string::npos) << lib;
+        EXPECT_EQ(lib.find("openvdb"), std::string::npos) << lib;
         libc = libc || lib.rfind("libc.so", 0) == 0;
     }
     EXPECT_TRUE(libc) << "the parser found no libc.so: it did not read the list";
 }
 
-TEST_F(StartupLibraries, HelpMeasuresAndARenderDoNotLoadOpenImageIo)
+TEST_F(StartupLibraries, HelpMeasuresAndARenderDoNotLoadOpenImageIoOrOpenVdb)
 {
     for (const std::vector<std::string>& args :
          {std::vector<std::string>{"--help"}, {"measures"}, {"render", "tiny.yaml", "--quiet"}}) {
@@ -133,6 +138,7 @@ TEST_F(StartupLibraries, HelpMeasuresAndARenderDoNotLoadOpenImageIo)
         EXPECT_EQ(r.exitCode, 0) << args[0] << ": " << r.err.substr(r.err.size() > 2000 ? r.err.size() - 2000 : 0);
         EXPECT_TRUE(loaded(r, "libc.so.6")) << "LD_DEBUG=libs printed nothing for " << args[0];
         EXPECT_FALSE(loaded(r, "libOpenImageIO.so")) << args[0] << " loaded OpenImageIO";
+        EXPECT_FALSE(loaded(r, "libopenvdb.so")) << args[0] << " loaded OpenVDB";
     }
     EXPECT_TRUE(fs::exists(mDir / "out.exr"));
     EXPECT_TRUE(fs::exists(mDir / "out.png"));
@@ -156,6 +162,30 @@ TEST_F(StartupLibraries, CompareOfATiffLoadsOpenImageIoOnDemand)
     const ProcessRun png = ibatm({"compare", "out.png", "out.png", "--json"});
     EXPECT_EQ(png.exitCode, 0);
     EXPECT_FALSE(loaded(png, "libOpenImageIO.so"));
+}
+
+TEST_F(StartupLibraries, AVdbVolumeLoadsOpenVdbOnDemand)
+{
+    // A .vdb written here with OpenVDB (this test program links it), rendered by ibatm.
+    openvdb::initialize();
+    auto grid = openvdb::FloatGrid::create(0.0f);
+    grid->setName("density");
+    auto acc = grid->getAccessor();
+    for (int i = 0; i < 6; ++i)
+        for (int j = 0; j < 5; ++j)
+            for (int k = 0; k < 4; ++k) acc.setValue(openvdb::Coord(i, j, k), float(i + j + k) / 13.0f);
+    openvdb::GridPtrVec grids{grid};
+    openvdb::io::File((mDir / "v.vdb").string()).write(grids);
+    std::ofstream(mDir / "vdb.yaml") << "volume: {path: v.vdb}\n"
+                                        "camera: {type: orbit, width: 16, height: 12}\n"
+                                        "compositing: {mode: ibatm, weights: {max_gradient: 1.0}}\n"
+                                        "output: {hdr: vdb.exr, ldr: vdb.png}\n";
+    const ProcessRun r = ibatm({"render", "vdb.yaml", "--quiet"});
+    ASSERT_EQ(r.exitCode, 0) << r.err.substr(r.err.size() > 2000 ? r.err.size() - 2000 : 0);
+    EXPECT_TRUE(loaded(r, "libibatm_vdb.so"));
+    EXPECT_TRUE(loaded(r, "libopenvdb.so"));
+    EXPECT_FALSE(loaded(r, "libOpenImageIO.so"));
+    EXPECT_TRUE(fs::exists(mDir / "vdb.png"));
 }
 
 }  // namespace

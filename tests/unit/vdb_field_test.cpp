@@ -1,7 +1,7 @@
 // Tests for core/vdb_field.h and core/vdb_reader.h: a .vdb written here must sample
 // exactly like the dense grid of the same values (SPEC §1–2), and bad files are refused.
 #include "core/errors.h"
-#include "core/vdb_field.h"
+#include "core/openvdb_field.h"
 #include "core/vdb_reader.h"
 #include "core/volume.h"
 

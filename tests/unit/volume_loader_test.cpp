@@ -1,7 +1,7 @@
 // Tests for loadVolume() (core/volume_loader.cpp): the `volume` map of SPEC §8.
 #include "core/errors.h"
 #include "core/param_dict.h"
-#include "core/vdb_field.h"
+#include "core/openvdb_field.h"
 #include "core/volume.h"
 
 #include "tests/unit/volume_test_util.h"

@@ -1,8 +1,9 @@
-/// @file vdb_field.cpp
-/// @brief VdbField: geometry, window, sparse gradients and per-thread sampling.
-#include "core/vdb_field.h"
+/// @file openvdb_field.cpp
+/// @brief OpenVdbField: geometry, window, sparse gradients and per-thread sampling.
+#include "core/openvdb_field.h"
 
 #include "core/errors.h"
+#include "core/macro_grid.h"
 
 #include <openvdb/tools/Morphology.h>
 #include <openvdb/tree/LeafManager.h>
@@ -37,8 +38,8 @@ void scanValues(const GridT& grid, double& lo, double& hi, size_t& nonFinite)
 
 }  // namespace
 
-VdbField::VdbField(openvdb::GridBase::Ptr grid, const std::string& path,
-                   std::optional<std::array<double, 2>> window)
+OpenVdbField::OpenVdbField(openvdb::GridBase::Ptr grid, const std::string& path,
+                           std::optional<std::array<double, 2>> window)
     : mGrid(std::move(grid))
 {
     if (!mGrid) throw IoError(path, "no grid given");
@@ -109,13 +110,13 @@ VdbField::VdbField(openvdb::GridBase::Ptr grid, const std::string& path,
     mStats.source = path + " grid " + mGridName;
 }
 
-void VdbField::setWorld(const std::array<double, 3>& spacing, const std::array<double, 3>& origin)
+void OpenVdbField::setWorld(const std::array<double, 3>& spacing, const std::array<double, 3>& origin)
 {
     mGeom.spacing = spacing;
     mGeom.origin = origin;
 }
 
-void VdbField::setSource(const std::string& source, const std::string& checksum)
+void OpenVdbField::setSource(const std::string& source, const std::string& checksum)
 {
     mStats.source = source;
     mStats.checksum = checksum;
@@ -124,8 +125,8 @@ void VdbField::setSource(const std::string& source, const std::string& checksum)
 // ---------------------------------------------------------------------------------------
 // Sampler
 
-struct VdbField::Sampler::Impl {
-    explicit Impl(const VdbField& f)
+struct OpenVdbField::Accessors final : VdbField::SamplerImpl {
+    explicit Accessors(const OpenVdbField& f)
         : field(&f)
         , values(f.mFloat->tree())
         , lo(f.mStats.windowLo)
@@ -172,7 +173,14 @@ struct VdbField::Sampler::Impl {
         }
     }
 
-    const VdbField* field;
+    std::unique_ptr<SamplerImpl> clone() const override { return std::make_unique<Accessors>(*field); }
+    float value(float x, float y, float z) const override;
+    void gradient(float x, float y, float z, float out[3]) const override;
+    double valueDouble(double x, double y, double z) const override;
+    void gradientDouble(double x, double y, double z, double out[3]) const override;
+    double voxelDouble(int64_t i, int64_t j, int64_t k) const override { return sLocal(i, j, k); }
+
+    const OpenVdbField* field;
     openvdb::FloatGrid::ConstAccessor values;
     std::optional<openvdb::Vec3fGrid::ConstAccessor> gradients;
     std::optional<openvdb::DoubleGrid::ConstAccessor> doubles;
@@ -180,16 +188,9 @@ struct VdbField::Sampler::Impl {
     openvdb::Coord indexMin;
 };
 
-VdbField::Sampler::Sampler(const VdbField& field) : mImpl(std::make_unique<Impl>(field)) {}
-VdbField::Sampler::Sampler(const Sampler& other) : mImpl(std::make_unique<Impl>(*other.mImpl->field)) {}
-VdbField::Sampler& VdbField::Sampler::operator=(const Sampler& other)
-{
-    if (this != &other) mImpl = std::make_unique<Impl>(*other.mImpl->field);
-    return *this;
-}
-VdbField::Sampler::Sampler(Sampler&&) noexcept = default;
-VdbField::Sampler& VdbField::Sampler::operator=(Sampler&&) noexcept = default;
-VdbField::Sampler::~Sampler() = default;
+std::unique_ptr<VdbField::SamplerImpl> OpenVdbField::newSampler() const { return std::make_unique<Accessors>(*this); }
+
+std::shared_ptr<const MacroGrid> OpenVdbField::macroGrid() const { return std::make_shared<const MacroGrid>(*this); }
 
 namespace {
 
@@ -206,9 +207,9 @@ inline int cell(Real x, int64_t len, int indexMin, Real& frac)
 
 }  // namespace
 
-float VdbField::Sampler::value(float x, float y, float z) const
+float OpenVdbField::Accessors::value(float x, float y, float z) const
 {
-    const Impl& m = *mImpl;
+    const Accessors& m = *this;
     const auto& d = m.field->mGeom.dims;
     float fx, fy, fz;
     const openvdb::Coord c0(cell(x, d[0], m.indexMin[0], fx), cell(y, d[1], m.indexMin[1], fy),
@@ -226,9 +227,9 @@ float VdbField::Sampler::value(float x, float y, float z) const
     return gz * (gy * c00 + fy * c10) + fz * (gy * c01 + fy * c11);
 }
 
-void VdbField::Sampler::gradient(float x, float y, float z, float out[3]) const
+void OpenVdbField::Accessors::gradient(float x, float y, float z, float out[3]) const
 {
-    const Impl& m = *mImpl;
+    const Accessors& m = *this;
     IBATM_DCHECK(m.gradients);
     if (!m.gradients) {
         out[0] = out[1] = out[2] = 0;
@@ -250,9 +251,9 @@ void VdbField::Sampler::gradient(float x, float y, float z, float out[3]) const
     }
 }
 
-double VdbField::Sampler::valueDouble(double x, double y, double z) const
+double OpenVdbField::Accessors::valueDouble(double x, double y, double z) const
 {
-    const Impl& m = *mImpl;
+    const Accessors& m = *this;
     const auto& d = m.field->mGeom.dims;
     double fx, fy, fz;
     const openvdb::Coord c0(cell(x, d[0], m.indexMin[0], fx), cell(y, d[1], m.indexMin[1], fy),
@@ -265,9 +266,9 @@ double VdbField::Sampler::valueDouble(double x, double y, double z) const
     return (x00 * (1 - fy) + x10 * fy) * (1 - fz) + (x01 * (1 - fy) + x11 * fy) * fz;
 }
 
-void VdbField::Sampler::gradientDouble(double x, double y, double z, double out[3]) const
+void OpenVdbField::Accessors::gradientDouble(double x, double y, double z, double out[3]) const
 {
-    const Impl& m = *mImpl;
+    const Accessors& m = *this;
     const double gMax = m.field->mGradientMax;
     out[0] = out[1] = out[2] = 0;
     if (!(gMax > 0)) return;
@@ -285,15 +286,10 @@ void VdbField::Sampler::gradientDouble(double x, double y, double z, double out[
             }
 }
 
-double VdbField::Sampler::voxelDouble(int64_t i, int64_t j, int64_t k) const
-{
-    return mImpl->sLocal(i, j, k);
-}
-
 // ---------------------------------------------------------------------------------------
 // Gradients
 
-void VdbField::computeGradients()
+void OpenVdbField::computeGradients()
 {
     if (mGradient) return;
     // Topology: every voxel whose stencil touches an active voxel (the active set dilated
@@ -315,7 +311,7 @@ void VdbField::computeGradients()
     const double gMax = tbb::parallel_reduce(
         tbb::blocked_range<size_t>(0, leaves.leafCount()), 0.0,
         [&](const tbb::blocked_range<size_t>& r, double gm) {
-            const Sampler::Impl impl(*this);
+            const Accessors impl(*this);
             for (size_t n = r.begin(); n != r.end(); ++n) {
                 for (auto it = leaves.leaf(n).beginValueOn(); it; ++it) {
                     const openvdb::Coord c = it.getCoord() - mn;
