@@ -10,7 +10,8 @@ add_library(ibatm::core ALIAS ibatm_core)
 target_include_directories(ibatm_core PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(ibatm_core
   PUBLIC TBB::tbb yaml-cpp Eigen3::Eigen ibatm_options
-  PRIVATE OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB ${CMAKE_DL_LIBS} ibatm_warnings)
+  PRIVATE OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB ${XXHASH_LIBRARY} ${CMAKE_DL_LIBS} ibatm_warnings)
+target_include_directories(ibatm_core SYSTEM PUBLIC ${XXHASH_INCLUDE_DIR})
 # Neither OpenImageIO nor OpenVDB is linked: core/oiio_on_demand.cpp and vdb_on_demand.cpp
 # load modules/oiio and modules/vdb on first use.
 # The build tree is the last place module_loader.cpp looks for a module, so that the
@@ -40,5 +41,7 @@ target_compile_options(ibatm_plugin_api INTERFACE -fopenmp-simd -ffp-contract=of
 # alignment; metrics must give the same bits on every run (STYLE.md §9).
 # The same holds for the render kernel, whose invariants (all weights 0 = the dvr bits,
 # MIDA at γ = −1 = dvr) compare different code paths bit for bit.
+# The voxel passes must give the bits of SPEC §2's per-voxel formula whichever of their
+# loops the vectoriser takes, and their intrinsics never contract.
 set_source_files_properties(flip.cpp image_filter.cpp image_metrics.cpp ssim.cpp renderer.cpp
-  PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  voxel_passes.cpp cell_ranges.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

@@ -8,7 +8,7 @@ packages=(
   libopenvdb-dev libboost-iostreams-dev libtbb-dev
   libopenexr-dev libpng-dev   # EXR and PNG, written and read directly (core/exr_io.h, png_io.h)
   libopenimageio-dev openimageio-tools   # other formats and montage text, loaded on demand (modules/oiio)
-  libyaml-cpp-dev libeigen3-dev zlib1g-dev
+  libyaml-cpp-dev libeigen3-dev zlib1g-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-skimage python3-matplotlib python3-openimageio
   fonts-dejavu-core   # montage captions: OpenImageIO's render_text needs a TrueType font
