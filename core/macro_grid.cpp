@@ -23,13 +23,6 @@ constexpr float kWiden = 4e-6f;  // a few float ulps, relative
 
 MacroGrid::Range emptyRange() { return {kInf, -kInf, 0.0f}; }
 
-void include(MacroGrid::Range& r, float s, float g)
-{
-    r.sMin = std::min(r.sMin, s);
-    r.sMax = std::max(r.sMax, s);
-    r.gMax = std::max(r.gMax, g);
-}
-
 std::array<int64_t, 3> cellCounts(const std::array<int64_t, 3>& dims)
 {
     std::array<int64_t, 3> c{};
@@ -90,6 +83,17 @@ MacroGrid::MacroGrid(const DenseField& field)
 }
 
 #ifdef IBATM_VDB_MODULE
+namespace {
+
+void include(MacroGrid::Range& r, float s, float g)
+{
+    r.sMin = std::min(r.sMin, s);
+    r.sMax = std::max(r.sMax, s);
+    r.gMax = std::max(r.gMax, g);
+}
+
+}  // namespace
+
 MacroGrid::MacroGrid(const OpenVdbField& field)
 {
     const VolumeGeometry& geom = field.geometry();
