@@ -4,7 +4,7 @@ file(GLOB fuzz_srcs CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/fuzz_*.cpp)
 foreach(src ${fuzz_srcs})
   get_filename_component(name ${src} NAME_WE)
   add_executable(ibatm_${name} ${src})
-  target_link_libraries(ibatm_${name} PRIVATE ibatm_experiments ibatm_warnings)
+  target_link_libraries(ibatm_${name} PRIVATE ibatm_experiments ibatm_vdb_objects ibatm_warnings)  # .vdb without the module
   target_include_directories(ibatm_${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   target_link_options(ibatm_${name} PRIVATE -fsanitize=fuzzer)
 endforeach()
