@@ -8,7 +8,10 @@ function(ibatm_test_suite name folder label)
     return()
   endif()
   add_executable(${name} ${srcs})
-  target_link_libraries(${name} PRIVATE ibatm_experiments GTest::gtest GTest::gtest_main ibatm_warnings)
+  # The VDB code linked in (not loaded from libibatm_vdb.so): the tests write and read
+  # .vdb files with OpenVDB themselves.
+  target_link_libraries(${name} PRIVATE ibatm_experiments ibatm_vdb_objects GTest::gtest GTest::gtest_main
+    ibatm_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     IBATM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IBATM_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -20,6 +23,8 @@ ibatm_test_suite(ibatm_analytic_tests analytic analytic)
 ibatm_test_suite(ibatm_property_tests property property)
 ibatm_test_suite(ibatm_regression_tests regression regression)
 ibatm_test_suite(ibatm_stress_tests stress stress)
+# The paper's claims: the head phantom, boundary contrast, flicker (tests/claims/).
+ibatm_test_suite(ibatm_claims_tests claims claims)
 # Bad input end to end through the binary (tests/cli/): needs ibatm built first.
 ibatm_test_suite(ibatm_cli_tests cli cli)
 add_dependencies(ibatm_cli_tests ibatm)
@@ -60,6 +65,14 @@ endif()
 
 # The lane-sampler test compares paths bit for bit: build it as renderer.cpp is built.
 set_source_files_properties(unit/dense_sampler_test.cpp unit/voxel_passes_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
+# A tiny turntable through `ibatm run` (tests/claims/): videos, GIF previews, flicker.
+if(IBATM_SYSTEM_PYTHON)
+  add_test(NAME claims.turntable_tiny
+    COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/claims/check_turntable.py
+            $<TARGET_FILE:ibatm> ${CMAKE_CURRENT_BINARY_DIR}/claims_work)
+  set_tests_properties(claims.turntable_tiny PROPERTIES LABELS claims TIMEOUT 300)
+endif()
 
 # `ibatm explore`: its HTTP API (label explorer) and its page in headless Chromium
 # (label browser; skipped when Chromium or Selenium is missing).

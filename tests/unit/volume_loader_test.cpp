@@ -2,7 +2,7 @@
 #include "core/checksum.h"
 #include "core/errors.h"
 #include "core/param_dict.h"
-#include "core/vdb_field.h"
+#include "core/openvdb_field.h"
 #include "core/volume.h"
 
 #include "tests/unit/volume_test_util.h"
