@@ -1,5 +1,6 @@
 # ibatm_experiments: the render driver and the command-line front end.
-file(GLOB IBATM_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+file(GLOB IBATM_EXPERIMENT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp
+     ${CMAKE_CURRENT_SOURCE_DIR}/run/*.cpp)
 list(FILTER IBATM_EXPERIMENT_SOURCES EXCLUDE REGEX "/main\\.cpp$")
 add_library(ibatm_experiments STATIC ${IBATM_EXPERIMENT_SOURCES})
 add_library(ibatm::experiments ALIAS ibatm_experiments)

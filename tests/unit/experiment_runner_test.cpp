@@ -93,7 +93,8 @@ TEST_F(ExperimentRun, WritesEveryFileAndACompleteTable)
     const auto lines = csvLines();
     ASSERT_EQ(lines.size(), 13u);  // header + 12 variants
     EXPECT_EQ(lines[0].rfind("name,role,group,block,compositing.mode,", 0), 0u) << lines[0];
-    EXPECT_NE(lines[0].find(",render_ms,samples,"), std::string::npos);
+    // Each render names the batch (one walk of the rays) it was rendered in.
+    EXPECT_NE(lines[0].find(",render_ms,batch,batch_size,batch_ms,samples,"), std::string::npos) << lines[0];
     EXPECT_NE(lines[0].find(",psnr,ssim,mean_brightness,coverage,note"), std::string::npos);
     // The reference row compares with nothing; the others carry every metric.
     const std::string refRow = "\"dvr+max_intensity=0,step=1\"";
@@ -145,10 +146,12 @@ TEST_F(ExperimentRun, ResumesWithoutRecomputingOrDuplicating)
         EXPECT_TRUE(names.insert(name).second) << "duplicate row " << name;
     }
     EXPECT_EQ(names.size(), 12u);
-    // Renders are deterministic, so the table is the same but for the render times.
+    // Renders are deterministic, so the table is the same but for the render times
+    // (render_ms and the batch's columns after the hash: batch, batch_size, batch_ms).
     const auto withoutTimes = [](std::string l) {
         const size_t h = l.find("fnv1a64:");
-        const size_t t = l.find(',', l.find(',', h) + 1);
+        size_t t = l.find(',', h);
+        for (int column = 0; column < 4; ++column) t = l.find(',', t + 1);
         return l.substr(0, h) + l.substr(t);
     };
     for (size_t i = 0; i < after.size(); ++i) EXPECT_EQ(withoutTimes(after[i]), withoutTimes(before[i]));

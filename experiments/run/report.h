@@ -1,0 +1,69 @@
+/// @file report.h
+/// @brief The reports of a run, written from its plan and records once the renders
+///        are done: metrics.csv, montage.png, plots/, provenance.json, index.html.
+///
+/// A report is a function of the run's outcome; standardReports() lists them in the
+/// order they are written (the plots read metrics.csv, index.html shows what the
+/// others made). A new report (a turntable video, say) is one more entry: it adds
+/// its files to `html` to be shown on the page.
+#pragma once
+
+#include "experiments/provenance.h"
+#include "experiments/run/run_executor.h"
+#include "experiments/run/run_images.h"
+#include "experiments/run/run_plan.h"
+#include "experiments/run/run_text.h"
+
+#include <functional>
+#include <ostream>
+#include <set>
+#include <string>
+#include <vector>
+
+namespace ibatm {
+
+/// A part of index.html a report made: a heading and its HTML.
+struct HtmlSection {
+    std::string heading;
+    std::string body;
+};
+
+struct ReportContext {
+    const RunPlan& plan;
+    const RunOptions& options;
+    RunExecution& run;
+    RenderImages& images;
+    RunSummary& summary;
+    std::ostream& out;
+    std::string started;            ///< UTC time the run started
+    RunClock::time_point startTime;
+    double planMs = 0;
+    GitState git;
+    std::set<std::string> notes;    ///< fallback volumes used (plan and records)
+    std::string csvPath;            ///< metrics.csv, once written
+    std::vector<HtmlSection> html;  ///< figures for index.html, in order
+};
+
+struct Report {
+    std::string name;
+    std::function<void(ReportContext&)> write;
+};
+
+/// metrics.csv, montage, plots, provenance.json, index.html: in this order.
+std::vector<Report> standardReports();
+
+// The reports, one file each.
+void writeMetricsCsv(ReportContext& ctx);
+void writeMontageReport(ReportContext& ctx);
+void writePlotsReport(ReportContext& ctx);
+void writeProvenanceReport(ReportContext& ctx);
+void writeHtmlReport(ReportContext& ctx);
+
+/// metrics.csv's columns and one render's row (index.html shows the same table).
+std::vector<std::string> csvHeader(const ExperimentSpec& spec);
+std::vector<std::string> csvRow(const ExperimentSpec& spec, const PlannedRender& p, const Record& r);
+
+/// Text with <, >, & and " escaped for HTML.
+std::string htmlEscape(const std::string& s);
+
+}  // namespace ibatm

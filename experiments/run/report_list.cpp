@@ -1,0 +1,15 @@
+// The reports of every run, in the order they are written.
+#include "experiments/run/report.h"
+
+namespace ibatm {
+
+std::vector<Report> standardReports()
+{
+    return {{"metrics.csv", writeMetricsCsv},
+            {"montage", writeMontageReport},
+            {"plots", writePlotsReport},
+            {"provenance", writeProvenanceReport},
+            {"index.html", writeHtmlReport}};
+}
+
+}  // namespace ibatm
