@@ -1,5 +1,8 @@
 #include "core/render_config.h"
 
+#include "core/memory_limit.h"
+#include "core/yaml_keys.h"
+
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -21,6 +24,10 @@ constexpr double kMaxWeight = double(std::numeric_limits<float>::max());
 /// sums up to one colour per sample (β can reset α_dst), times the shading gain
 /// (≤ 2·10^3 + 10^3), over up to 10^8 samples, so 10^6 keeps every image finite in float.
 constexpr double kMaxColour = 1e6;
+
+/// Memory a render needs per pixel: the RGBA float image, its RGB display image and
+/// one float plane (the metrics' and tone map's working copies).
+constexpr double kBytesPerPixel = (4 + 3 + 1) * sizeof(float);
 
 void requireRange(ParamDict& d, const std::string& key, double v, double lo, double hi,
                   bool loOpen = false)
@@ -63,6 +70,13 @@ CameraSettings parseCamera(ParamDict& c)
     cam.height = c.getInt("height", 512);
     requireRange(c, "width", cam.width, 1, 32768);
     requireRange(c, "height", cam.height, 1, 32768);
+    // The HDR image, its display copy and a float plane per pixel at least: refused
+    // here rather than failing to allocate them mid-run.
+    const double bytes = double(cam.width) * double(cam.height) * kBytesPerPixel;
+    if (bytes > double(memoryLimitBytes()))
+        throw c.error("height", std::to_string(cam.width) + " × " + std::to_string(cam.height) + " pixels need " +
+                                    formatBytes(bytes) + " for the images, more than the " +
+                                    formatBytes(double(memoryLimitBytes())) + " this process may use");
     return cam;
 }
 
@@ -160,6 +174,7 @@ YAML::Node loadYamlFile(const std::string& path)
     buf << in.rdbuf();
     try {
         YAML::Node root = YAML::Load(buf.str());
+        checkDuplicateKeys(root, path);
         if (root.IsNull()) return YAML::Node(YAML::NodeType::Map);
         if (!root.IsMap()) throw ConfigError({path, 1, 1}, "", "a config must be a map of sections");
         return root;

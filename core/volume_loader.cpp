@@ -4,6 +4,7 @@
 #include "core/errors.h"
 #include "core/generators.h"
 #include "core/macro_grid.h"
+#include "core/memory_limit.h"
 #include "core/nrrd_reader.h"
 #include "core/param_dict.h"
 #include "core/raw_reader.h"
@@ -12,6 +13,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -127,6 +129,38 @@ std::string lowercase(std::string s)
     return s;
 }
 
+/// "6.4e+10" for messages.
+std::string voxelCountText(double v)
+{
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+}
+
+/// Refuses a generator's size whose voxels cannot fit in memory, before generating
+/// them: the float voxels and the sampler's copy, at least 8 bytes each. Only what the
+/// key says is read here (the generator reads and records it).
+void requireGeneratedFits(ParamDict& v)
+{
+    const std::string key = v.has("dims") ? "dims" : v.has("size") ? "size" : "";
+    if (key.empty()) return;
+    const YAML::Node n = v.node()[key];
+    double voxels = 1;
+    try {
+        if (n.IsSequence())
+            for (const auto& d : n) voxels *= d.as<double>();
+        else
+            voxels = std::pow(n.as<double>(), 3);
+    } catch (const YAML::Exception&) {
+        return;  // not numbers: the generator names the key
+    }
+    constexpr double kBytesPerVoxel = 8;
+    const double limit = double(memoryLimitBytes());
+    if (voxels * kBytesPerVoxel > limit)
+        throw v.error(key, voxelCountText(voxels) + " voxels need at least " + formatBytes(voxels * kBytesPerVoxel) +
+                               ", more than the " + formatBytes(limit) + " this process may use");
+}
+
 }  // namespace
 
 Volume loadVolume(ParamDict& v, const std::string& baseDir)
@@ -178,6 +212,7 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
         std::string source = path;
         std::vector<std::string> files{path};
         if (format == Format::Generator) {
+            requireGeneratedFits(v);
             grid = generateVolume(generator, v, source);
             files.clear();
         } else if (format == Format::Raw) {

@@ -1,6 +1,7 @@
 #include "experiments/experiment.h"
 
 #include "core/render_config.h"
+#include "core/yaml_keys.h"
 
 #include <filesystem>
 #include <fstream>
@@ -30,6 +31,14 @@ YAML::Node parseText(const std::string& text, const std::string& file)
     } catch (const YAML::ParserException& e) {
         throw ConfigError({file, e.mark.line + 1, e.mark.column + 1}, "", "YAML syntax error: " + e.msg);
     }
+}
+
+/// parseText, and no key twice in one map (checked once per file, not per variant).
+YAML::Node parseChecked(const std::string& text, const std::string& file)
+{
+    YAML::Node root = parseText(text, file);
+    checkDuplicateKeys(root, file);
+    return root;
 }
 
 /// A variant's `set`: a map of dotted keys to values, located in the experiment file.
@@ -191,7 +200,7 @@ ExperimentSpec loadExperiment(const std::string& path)
     spec.file = path;
     const std::string text = readText(path, "experiment file");
     spec.text = text;
-    YAML::Node root = parseText(text, path);
+    YAML::Node root = parseChecked(text, path);
     if (!root.IsMap()) throw ConfigError({path, 1, 1}, "", "an experiment file must be a map");
     auto origin = std::make_shared<ConfigOrigin>();
     origin->file = path;
@@ -213,7 +222,7 @@ ExperimentSpec loadExperiment(const std::string& path)
         spec.baseFile = (p.is_absolute() || expDir.empty() ? p : fs::path(expDir) / p).lexically_normal().string();
         if (!fs::exists(spec.baseFile)) throw d.error("base", "\"" + base.Scalar() + "\": no such file");
         spec.baseText = readText(spec.baseFile, "base config");
-        const YAML::Node b = parseText(spec.baseText, spec.baseFile);
+        const YAML::Node b = parseChecked(spec.baseText, spec.baseFile);
         if (!b.IsMap()) throw ConfigError({spec.baseFile, 1, 1}, "", "a render config must be a map of sections");
     } else if (base.IsMap()) {
         spec.baseInline = true;
@@ -277,7 +286,7 @@ ExperimentSpec loadExperiment(const std::string& path)
     } else {
         d.markRead("variants");
     }
-    const std::vector<SweepPoint> points = expandSweep(d);
+    const std::vector<SweepPoint> points = expandSweep(d, "sweep", std::max<size_t>(1, named.size()));
 
     std::vector<VariantSpec> variants;
     const auto add = [&](VariantSpec v) {

@@ -24,6 +24,12 @@
 ///   sweep is the same DVR image);
 /// - a lock file stops a second run of the same experiment from writing at the same time.
 ///
+/// The parts, in experiments/run/: the plan (run_plan.h: every render, its hash, whether
+/// it is up to date or a copy, and the batches that share a volume and a walk of the
+/// rays), the executor (run_executor.h: renders batch N + 1 while writer threads write
+/// batch N and its metrics), and the reports (report.h: metrics.csv, montage, plots,
+/// provenance.json, index.html).
+///
 /// Volumes are cached across variants by their volume section, with gradients computed
 /// once when any variant needs them, and dropped after the last variant that uses them;
 /// so are the measures bound to them (experiments/bound_measures.h): a sweep over

@@ -50,9 +50,10 @@ std::vector<YAML::Node> axisValues(ParamDict& part, const std::string& key)
     if (lin == geo) throw part.error(key, "give exactly one of linspace or geomspace");
     const std::string kind = lin ? "linspace" : "geomspace";
     const auto abn = gen.getDoubles(kind, {}, 3);
+    if (!(abn[2] >= 1 && abn[2] <= double(kMaxRenders)) || double(int(abn[2])) != abn[2])
+        throw gen.error(kind, "the third number (the count) must be an integer in [1, " +
+                                  std::to_string(kMaxRenders) + "]");
     const int count = int(abn[2]);
-    if (double(count) != abn[2] || count < 1)
-        throw gen.error(kind, "the third number (the count) must be a positive integer");
     if (geo && !(abn[0] > 0 && abn[1] > 0)) throw gen.error(kind, "geomspace needs a > 0 and b > 0");
     gen.checkUnused();
     for (double v : lin ? linspace(abn[0], abn[1], count) : geomspace(abn[0], abn[1], count))
@@ -105,6 +106,8 @@ Axis sampledAxis(ParamDict& spec, bool latin)
 {
     const int samples = spec.getInt("samples", 0);
     if (samples < 1) throw spec.error("samples", "is required: a positive number of samples");
+    if (size_t(samples) > kMaxRenders)
+        throw spec.error("samples", "at most " + std::to_string(kMaxRenders) + " samples, got " + std::to_string(samples));
     const int seed = spec.getInt("seed", 0);
     ParamDict& ranges = spec.child("ranges");
     const auto keys = ranges.keys();
@@ -141,7 +144,15 @@ Axis sampledAxis(ParamDict& spec, bool latin)
     return axis;
 }
 
-std::vector<SweepPoint> expandBlock(ParamDict& block)
+/// "11 × 11 × 10000" for a message.
+std::string pointCount(const std::vector<Axis>& axes)
+{
+    std::string s;
+    for (const Axis& a : axes) s += (s.empty() ? "" : " × ") + std::to_string(a.size());
+    return s;
+}
+
+std::vector<SweepPoint> expandBlock(ParamDict& block, size_t copies)
 {
     const std::string name = block.getString("name", "");
     std::vector<Axis> axes;
@@ -155,6 +166,15 @@ std::vector<SweepPoint> expandBlock(ParamDict& block)
     for (const char* part : {"grid", "zip", "random", "latin_hypercube"}) block.markRead(part);
     block.checkUnused();
     if (axes.empty()) throw mapError(block, "a sweep block needs grid, zip, random or latin_hypercube");
+    // Counted before any point is made: `copies` renders each (the named variants).
+    size_t total = 1;
+    for (const Axis& a : axes) {
+        if (a.size() > kMaxRenders / copies / total)
+            throw mapError(block, "expands to " + (copies > 1 ? std::to_string(copies) + " variants × " : std::string()) +
+                                      pointCount(axes) + " renders, more than the limit of " +
+                                      std::to_string(kMaxRenders) + "; split it or use random / latin_hypercube samples");
+        total *= a.size();
+    }
 
     // Odometer over the axes, the last axis varying fastest.
     std::vector<SweepPoint> points;
@@ -244,7 +264,7 @@ std::string sanitizeName(const std::string& name)
     return s;
 }
 
-std::vector<SweepPoint> expandSweep(ParamDict& root, const std::string& key)
+std::vector<SweepPoint> expandSweep(ParamDict& root, const std::string& key, size_t copies)
 {
     root.markRead(key);
     const YAML::Node n = root.node()[key];
@@ -252,12 +272,15 @@ std::vector<SweepPoint> expandSweep(ParamDict& root, const std::string& key)
     std::vector<SweepPoint> points;
     if (n.IsMap()) {
         ParamDict& block = root.child(key);
-        points = expandBlock(block);
+        points = expandBlock(block, copies);
     } else if (n.IsSequence()) {
         const auto origin = std::make_shared<ConfigOrigin>(root.origin());
         for (size_t i = 0; i < n.size(); ++i) {
             ParamDict block(n[i], origin, root.dotted(key) + "[" + std::to_string(i) + "]");
-            auto more = expandBlock(block);
+            auto more = expandBlock(block, copies);
+            if (more.size() > kMaxRenders / copies - points.size())
+                throw mapError(block, "the blocks up to this one expand to more than the limit of " +
+                                          std::to_string(kMaxRenders) + " renders");
             points.insert(points.end(), more.begin(), more.end());
         }
     } else {

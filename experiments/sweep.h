@@ -37,6 +37,10 @@
 
 namespace ibatm {
 
+/// The most renders an experiment may expand to (variants × sweep points), and so the
+/// most values of one axis: a larger sweep is refused before any point is made.
+constexpr size_t kMaxRenders = 1'000'000;
+
 /// One dotted key set to one value, with the place in the experiment file that set it.
 struct Assignment {
     std::string key;
@@ -51,9 +55,11 @@ struct SweepPoint {
     std::vector<Assignment> assignments;
 };
 
-/// Expands `sweep` (a map or a list of maps), read from the experiment's root dict.
-/// @throw ConfigError naming file:line:key for a malformed sweep.
-std::vector<SweepPoint> expandSweep(ParamDict& root, const std::string& key = "sweep");
+/// Expands `sweep` (a map or a list of maps), read from the experiment's root dict;
+/// each point is rendered `copies` times (once per named variant).
+/// @throw ConfigError naming file:line:key for a malformed sweep, or one of more than
+///        kMaxRenders renders (counted before a point is made).
+std::vector<SweepPoint> expandSweep(ParamDict& root, const std::string& key = "sweep", size_t copies = 1);
 
 /// `n` evenly spaced numbers from `a` to `b` inclusive (n = 1 gives a).
 std::vector<double> linspace(double a, double b, int n);

@@ -372,5 +372,63 @@ TEST_F(BadInput, InterruptDuringRenderExits130AndWritesNothing)
         EXPECT_EQ(e.path().filename().string().find(".tmp."), std::string::npos) << e.path();
 }
 
+// --- keys twice, sizes that cannot fit ----------------------------------------------------
+
+TEST_F(BadInput, AKeyGivenTwiceNamesBothLines)
+{
+    writeFile(mDir / "twice.yaml", std::string(kGoodConfig) + "sampling: {step: 0.5}\n");
+    expectFailure(render({}, "twice.yaml"), kExitConfig, {"twice.yaml:8:", "sampling", "lines 3 and 8"});
+    writeFile(mDir / "inner.yaml", "volume: {generator: sphere, size: 8}\ncamera:\n  width: 24\n  height: 20\n  width: 64\n");
+    expectFailure(render({}, "inner.yaml"), kExitConfig, {"inner.yaml:5:", "camera.width", "lines 3 and 5"});
+    // In an experiment file and in the base config it names.
+    writeFile(mDir / "exp.yaml", "experiment: twice\nbase: twice.yaml\nmetrics: [coverage]\nmetrics: [psnr]\n");
+    expectFailure(ibatm({"run", "exp.yaml", "--out", "results", "--no-plots"}), kExitConfig,
+                  {"exp.yaml:4:", "metrics", "lines 3 and 4"});
+    writeFile(mDir / "exp2.yaml", "experiment: twice\nbase: twice.yaml\n");
+    expectFailure(ibatm({"run", "exp2.yaml", "--out", "results", "--no-plots"}), kExitConfig,
+                  {"twice.yaml:8:", "sampling", "lines 3 and 8"});
+    EXPECT_FALSE(fs::exists(mDir / "results")) << "nothing may be written before the check";
+}
+
+/// Sets IBATM_MEMORY_LIMIT for the runs of one test (the child inherits it).
+struct MemoryLimit {
+    explicit MemoryLimit(const char* v) { ::setenv("IBATM_MEMORY_LIMIT", v, 1); }
+    ~MemoryLimit() { ::unsetenv("IBATM_MEMORY_LIMIT"); }
+};
+
+TEST_F(BadInput, AnImageOrVolumeThatCannotFitIsRefusedBeforeAllocation)
+{
+    const MemoryLimit limit("64M");
+    writeFile(mDir / "wide.yaml", "volume: {generator: sphere, size: 8}\ncamera: {width: 4096, height: 4096}\n");
+    expectFailure(render({}, "wide.yaml"), kExitConfig, {"wide.yaml:2:", "camera.height", "4096 × 4096 pixels need"});
+    writeFile(mDir / "deep.yaml", "volume: {generator: sphere, size: 3000}\ncamera: {width: 8, height: 8}\n");
+    expectFailure(render({}, "deep.yaml"), kExitConfig, {"deep.yaml:1:", "volume.size", "voxels need"});
+    writeFile(mDir / "dims.yaml", "volume: {generator: sphere, dims: [100000, 100000, 100000]}\n");
+    expectFailure(render({}, "dims.yaml"), kExitConfig, {"dims.yaml:1:", "volume.dims", "voxels need"});
+    // The same image renders within the machine's own limit.
+    ::unsetenv("IBATM_MEMORY_LIMIT");
+    EXPECT_EQ(render({"camera.width=64", "camera.height=64"}).exitCode, kExitOk);
+}
+
+TEST_F(BadInput, ASweepPastAMillionRendersIsRefusedBeforeExpanding)
+{
+    const std::string head = "experiment: big\nbase: good.yaml\nmetrics: [coverage]\n";
+    writeFile(mDir / "grid.yaml", head + "sweep:\n  grid:\n    compositing.weights.max_intensity: {linspace: [0, 1, 1001]}\n"
+                                         "    sampling.step: {linspace: [1, 2, 1000]}\n");
+    expectFailure(ibatm({"run", "grid.yaml", "--out", "results", "--no-plots"}), kExitConfig,
+                  {"grid.yaml:5:", "sweep", "1001 × 1000 renders, more than the limit of 1000000"});
+    writeFile(mDir / "count.yaml", head + "sweep:\n  grid:\n    sampling.step: {linspace: [1, 2, 1e12]}\n");
+    expectFailure(ibatm({"run", "count.yaml", "--out", "results", "--no-plots"}), kExitConfig,
+                  {"count.yaml:6:", "sampling.step.linspace", "1000000"});
+    writeFile(mDir / "lhs.yaml", head + "sweep:\n  random: {samples: 2000000000, ranges: {sampling.step: [1, 2]}}\n");
+    expectFailure(ibatm({"run", "lhs.yaml", "--out", "results", "--no-plots"}), kExitConfig,
+                  {"lhs.yaml:5:", "sweep.random.samples", "at most 1000000"});
+    writeFile(mDir / "cross.yaml", head + "variants: {a: {}, b: {}}\nsweep:\n"
+                                          "  - {grid: {sampling.step: {linspace: [1, 2, 1000]}, camera.zoom: {linspace: [1, 2, 600]}}}\n");
+    expectFailure(ibatm({"run", "cross.yaml", "--out", "results", "--no-plots"}), kExitConfig,
+                  {"cross.yaml:6:", "sweep[0]", "2 variants × 1000 × 600 renders"});
+    EXPECT_FALSE(fs::exists(mDir / "results"));
+}
+
 }  // namespace
 }  // namespace ibatm
