@@ -11,6 +11,8 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <optional>
+#include <vector>
 
 namespace ibatm {
 
@@ -20,6 +22,11 @@ struct ValueRange {
     size_t nonFinite = 0;     ///< NaN and ±Inf voxels
 };
 ValueRange scanValueRange(const RawGrid& grid);
+
+/// The range of s and the largest |∇s/G| over a box of voxels.
+struct CellRange {
+    float sMin = 0, sMax = 0, gMax = 0;
+};
 
 /// s = float(normaliseValue(v, lo, hi)) for every voxel, x fastest, into out[voxelCount()].
 void normaliseValues(const RawGrid& grid, double lo, double hi, float* out);
@@ -31,8 +38,18 @@ double gradientMax(const RawGrid& grid, double lo, double hi);
 /// Writes the packed records {s, ∇s/G} (4 floats; components 0 when G = 0) of voxel
 /// (i, j, k) at record i + j·strides[1] + k·strides[2] of `out`, with the same bits as
 /// float(double(float(∇s)) / G-scaled); the records between rows and slabs are left as
-/// they are (the caller zeroes them).
+/// they are (the caller zeroes them). With `cells`, the same pass also gives what
+/// cellRanges(grid, lo, hi, gMax, cell) would.
 void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
-                        const std::array<int64_t, 3>& strides, float* out);
+                        const std::array<int64_t, 3>& strides, float* out, std::vector<CellRange>* cells = nullptr,
+                        int cell = 8);
+
+/// The ranges of MacroGrid's fine cells: along an axis of n voxels there are
+/// max(1, ⌈(n − 1)/cell⌉) cells, cell c spanning voxels [c·cell − 1, (c + 1)·cell + 1]
+/// ∩ [0, n − 1] (a one-voxel apron). s is the float value the render samples; with
+/// `gradientMax` (G), |∇s/G| is the float magnitude of the packed layout's components
+/// (packValueGradients), without it +∞. Cell (cx, cy, cz) is at cx + cells_x·(cy + cells_y·cz).
+std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std::optional<double> gradientMax,
+                                  int cell);
 
 }  // namespace ibatm
