@@ -203,33 +203,64 @@ double flipMaxHyab()
     return hyab(linearRgbToHuntLab({0.0, 1.0, 0.0}), linearRgbToHuntLab({0.0, 0.0, 1.0}));
 }
 
-FlipResult flip(const Image& reference, const Image& test, double pixelsPerDegree)
+namespace {
+
+/// The feature pipeline's input: the achromatic channel normalised to [0, 1].
+Plane normalisedY(const Plane& y)
 {
-    requireSameSize(reference, test);
+    Plane n = y;
+    for (double& v : n.values) v = (v + 16.0) / 116.0;
+    return n;
+}
+
+}  // namespace
+
+FlipReference prepareFlip(const Image& reference, double pixelsPerDegree)
+{
     if (!std::isfinite(pixelsPerDegree) || pixelsPerDegree <= 0.0) {
         throw ValueError("FLIP pixels per degree must be finite and > 0, got " +
                          std::to_string(pixelsPerDegree));
     }
-    const double ppd = pixelsPerDegree;
-    const std::array<Plane, 3> refOpp = toYCxCz(toRgb(reference));
+    FlipReference r;
+    r.width = reference.width;
+    r.height = reference.height;
+    r.pixelsPerDegree = pixelsPerDegree;
+    const std::array<Plane, 3> opp = toYCxCz(toRgb(reference));
+    r.lab = perceivedLab(opp, pixelsPerDegree);
+    const Plane y = normalisedY(opp[0]);
+    r.edges = featureMagnitude(y, pixelsPerDegree, false);
+    r.points = featureMagnitude(y, pixelsPerDegree, true);
+    return r;
+}
+
+FlipResult flip(const Image& reference, const Image& test, double pixelsPerDegree)
+{
+    requireSameSize(reference, test);
+    return flip(prepareFlip(reference, pixelsPerDegree), test);
+}
+
+FlipResult flip(const FlipReference& ref, const Image& test)
+{
+    if (ref.width != test.width || ref.height != test.height)
+        throw ValueError("images differ in size: " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
+                         " and " + std::to_string(test.width) + "x" + std::to_string(test.height));
+    const double ppd = ref.pixelsPerDegree;
     const std::array<Plane, 3> testOpp = toYCxCz(toRgb(test));
 
     // Colour pipeline.
-    const std::array<Plane, 3> refLab = perceivedLab(refOpp, ppd);
+    const std::array<Plane, 3>& refLab = ref.lab;
     const std::array<Plane, 3> testLab = perceivedLab(testOpp, ppd);
     const double cmax = std::pow(flipMaxHyab(), kQc);
     const double pccmax = kPc * cmax;
 
     // Feature pipeline on the normalised achromatic channel.
-    Plane refY = refOpp[0], testY = testOpp[0];
-    for (double& v : refY.values) v = (v + 16.0) / 116.0;
-    for (double& v : testY.values) v = (v + 16.0) / 116.0;
-    const Plane refEdges = featureMagnitude(refY, ppd, false),
-                testEdges = featureMagnitude(testY, ppd, false);
-    const Plane refPoints = featureMagnitude(refY, ppd, true),
-                testPoints = featureMagnitude(testY, ppd, true);
+    const Plane testY = normalisedY(testOpp[0]);
+    const Plane& refEdges = ref.edges;
+    const Plane testEdges = featureMagnitude(testY, ppd, false);
+    const Plane& refPoints = ref.points;
+    const Plane testPoints = featureMagnitude(testY, ppd, true);
 
-    Plane error(reference.width, reference.height);
+    Plane error(test.width, test.height);
     tbb::parallel_for(0, error.height, [&](int y) {
         for (int x = 0; x < error.width; ++x) {
             const double dc = std::pow(

@@ -22,6 +22,7 @@
 #pragma once
 
 #include "core/image.h"
+#include "core/image_filter.h"
 
 #include <array>
 #include <numbers>
@@ -42,6 +43,20 @@ struct FlipResult {
 /// @throw ValueError if the sizes differ or pixelsPerDegree is not finite and > 0.
 FlipResult flip(const Image& reference, const Image& test,
                 double pixelsPerDegree = kFlipDefaultPixelsPerDegree);
+
+/// The reference's half of FLIP (its filtered colours and features), for comparing
+/// many images with one reference: flip(prepareFlip(r), t) is flip(r, t), bit for bit.
+struct FlipReference {
+    int width = 0, height = 0;
+    double pixelsPerDegree = kFlipDefaultPixelsPerDegree;
+    std::array<Plane, 3> lab;  ///< CSF-filtered, Hunt-adjusted L*a*b*
+    Plane edges, points;       ///< feature magnitudes of the achromatic channel
+};
+/// @throw ValueError if pixelsPerDegree is not finite and > 0.
+FlipReference prepareFlip(const Image& reference,
+                          double pixelsPerDegree = kFlipDefaultPixelsPerDegree);
+/// @throw ValueError if the sizes differ.
+FlipResult flip(const FlipReference& reference, const Image& test);
 
 /// @name Colour transforms of the pipeline, exposed for tests.
 /// @{

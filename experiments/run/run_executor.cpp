@@ -251,7 +251,7 @@ private:
             ref = mImages.get(k);  // waits for a reference still being written
             if (!ref) return;      // it failed: no metrics, as without a reference image
         }
-        r.metrics = computeMetrics(mSpec, display, hdr, ref ? &ref->display : nullptr, ref ? &ref->hdr : nullptr);
+        r.metrics = computeMetrics(mSpec, display, hdr, ref.get());
         r.metricsKey = mMetricsKey;
         r.reference = refName;
         r.referenceHash = ref ? mPlan.renders[mPlan.byName.at(refName)].hash : "";
@@ -316,8 +316,7 @@ private:
                 const auto own = mImages.get(i);
                 const auto refImages = ref ? mImages.get(k) : nullptr;
                 if (!own || (ref && !refImages)) continue;
-                r.metrics = computeMetrics(mSpec, own->display, own->hdr, refImages ? &refImages->display : nullptr,
-                                           refImages ? &refImages->hdr : nullptr);
+                r.metrics = computeMetrics(mSpec, own->display, own->hdr, refImages.get());
                 r.metricsKey = mMetricsKey;
                 r.reference = refName;
                 r.referenceHash = refHash;

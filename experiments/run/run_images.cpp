@@ -56,7 +56,10 @@ void RenderImages::put(size_t i, const Image& display, const Image& hdr)
     {
         std::lock_guard lock(mMutex);
         if (mPlan.renders[i].referenced || mUsed + bytes <= mBudget) {
-            mImages[i] = std::make_shared<const RenderImagePair>(RenderImagePair{display, mKeepHdr ? hdr : Image()});
+            auto pair = std::make_shared<RenderImagePair>();
+            pair->display = display;
+            if (mKeepHdr) pair->hdr = hdr;
+            mImages[i] = std::move(pair);
             mUsed += bytes;
             mState[i] = State::Kept;
         } else {

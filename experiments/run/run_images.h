@@ -8,6 +8,7 @@
 /// in a budget; any other is read from its files on request.
 #pragma once
 
+#include "core/flip.h"
 #include "core/image.h"
 #include "experiments/run/run_plan.h"
 
@@ -24,6 +25,18 @@ Image pngQuantized(const Image& display);
 struct RenderImagePair {
     Image display;  ///< as in out.png
     Image hdr;      ///< as in out.exr (empty unless the experiment compares HDR images)
+
+    /// FLIP's half of the compared image as a reference, computed on first use (a
+    /// sweep compares every render with one reference).
+    const FlipReference& flipReference(bool compareHdr) const
+    {
+        std::call_once(mFlipOnce, [&] { mFlip = prepareFlip(compareHdr ? hdr : display); });
+        return mFlip;
+    }
+
+private:
+    mutable std::once_flag mFlipOnce;
+    mutable FlipReference mFlip;
 };
 
 class RenderImages {

@@ -1,6 +1,10 @@
 #include "experiments/run/run_metrics.h"
 
+#include "core/flip.h"
 #include "core/image_metrics.h"
+#include "core/ssim.h"
+
+#include <algorithm>
 
 #include <cmath>
 
@@ -20,19 +24,31 @@ constexpr double kCoveredLevel = 0.05;
 }  // namespace
 
 std::map<std::string, double> computeMetrics(const ExperimentSpec& spec, const Image& display, const Image& hdr,
-                                             const Image* refDisplay, const Image* refHdr)
+                                             const RenderImagePair* reference)
 {
     std::map<std::string, double> out;
-    bool needRef = false;
-    for (const auto& m : spec.metrics) needRef |= metricNeedsReference(m);
-    if (needRef && refDisplay) {
-        const ImageMetrics im =
-            spec.compareHdr ? computeImageMetrics(*refHdr, hdr) : computeImageMetrics(*refDisplay, display);
-        const std::map<std::string, double> all = {{"mse", im.mse},   {"rmse", im.rmse}, {"max_abs_error", im.maxAbsError},
-                                                   {"psnr", im.psnr}, {"ssim", im.ssim}, {"ms_ssim", im.msSsim.value_or(NAN)},
-                                                   {"flip", im.flip}};
-        for (const auto& m : spec.metrics)
-            if (metricNeedsReference(m)) out[m] = all.at(m);
+    const auto wanted = [&](const char* m) {
+        return std::find(spec.metrics.begin(), spec.metrics.end(), m) != spec.metrics.end();
+    };
+    if (reference) {
+        // Only the metrics the experiment asks for: each is what computeImageMetrics
+        // would give (same functions, same order), without the others' cost.
+        const Image& a = spec.compareHdr ? reference->hdr : reference->display;
+        const Image& b = spec.compareHdr ? hdr : display;
+        if (wanted("mse") || wanted("rmse")) {
+            const double e = mse(a, b);
+            if (wanted("mse")) out["mse"] = e;
+            if (wanted("rmse")) out["rmse"] = std::sqrt(e);
+        }
+        if (wanted("max_abs_error")) out["max_abs_error"] = maxAbsError(a, b);
+        if (wanted("psnr")) out["psnr"] = psnr(a, b, defaultPeak(a));
+        if (wanted("ssim")) out["ssim"] = ssim(a, b);
+        if (wanted("ms_ssim"))
+            out["ms_ssim"] = a.width >= kMsSsimMinSize && a.height >= kMsSsimMinSize ? msSsim(a, b) : NAN;
+        if (wanted("flip")) {
+            requireSameSize(a, b);
+            out["flip"] = flip(reference->flipReference(spec.compareHdr), b).mean;
+        }
     }
     // Image statistics of the display image: what a viewer sees. A pixel counts as
     // covered when its mean display value reaches kCoveredLevel (13/255): every ray

@@ -4,6 +4,7 @@
 
 #include "core/image.h"
 #include "experiments/experiment.h"
+#include "experiments/run/run_images.h"
 
 #include <map>
 #include <string>
@@ -15,7 +16,8 @@ std::string metricsKey(const ExperimentSpec& spec);
 
 /// The experiment's metrics of a render: against the reference (display or HDR images,
 /// as the experiment compares) when given, and the display image's own statistics.
+/// Only the metrics the experiment names are computed.
 std::map<std::string, double> computeMetrics(const ExperimentSpec& spec, const Image& display, const Image& hdr,
-                                             const Image* refDisplay, const Image* refHdr);
+                                             const RenderImagePair* reference);
 
 }  // namespace ibatm

@@ -264,3 +264,19 @@ TEST(Flip, DefaultPixelsPerDegree)
     // 0.7 m wide, 3840 pixels, seen from 0.7 m (the reference implementation's default).
     EXPECT_NEAR(kFlipDefaultPixelsPerDegree, 67.0206432, 1e-6);
 }
+
+TEST(Flip, OnePreparedReferenceServesManyTests)
+{
+    // A sweep compares every render with one reference: its half of FLIP is computed
+    // once, and each comparison is the one-call FLIP's, bit for bit.
+    const Image ref = pattern(40, 30);
+    const FlipReference prepared = prepareFlip(ref);
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        const Image test = noisy(ref, 0.05 * seed, seed);
+        const FlipResult once = flip(ref, test), reused = flip(prepared, test);
+        EXPECT_EQ(once.mean, reused.mean);
+        EXPECT_EQ(once.errorMap.pixels, reused.errorMap.pixels);
+    }
+    EXPECT_THROW(flip(prepared, Image(41, 30, 3)), ValueError);
+    EXPECT_THROW(prepareFlip(ref, -1.0), ValueError);
+}

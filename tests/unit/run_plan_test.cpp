@@ -78,11 +78,14 @@ TEST_F(RunPlanTest, EveryRenderIsInOneBatchOfOneVolumeThatSharesAWalk)
     for (size_t i = 0; i < seen.size(); ++i) EXPECT_EQ(seen[i], 1) << p.renders[i].name();
     // Grouping is as coarse as sharesWalk allows: two renders of one volume that can
     // share a walk are in the same batch.
-    for (size_t i = 0; i < p.renders.size(); ++i)
-        for (size_t j = 0; j < p.renders.size(); ++j)
+    for (size_t i = 0; i < p.renders.size(); ++i) {
+        for (size_t j = 0; j < p.renders.size(); ++j) {
             if (p.renders[i].volumeKey == p.renders[j].volumeKey &&
-                sharesWalk(p.renders[i].settings, p.renders[j].settings))
+                sharesWalk(p.renders[i].settings, p.renders[j].settings)) {
                 EXPECT_EQ(p.renders[i].batch, p.renders[j].batch) << p.renders[i].name() << " " << p.renders[j].name();
+            }
+        }
+    }
     // Different volumes or steps never share.
     const size_t a0 = p.byName.at("a+max_intensity=0,max_gradient=0,step=1");
     const size_t b0 = p.byName.at("b+max_intensity=0,max_gradient=0,step=1");
