@@ -1,11 +1,11 @@
 #!/usr/bin/python3
-"""`ibatm run EXPERIMENT --force` end to end, two builds side by side (interleaved, best
-of N wall times), then their outputs compared: metrics.csv without its time and hash
-columns, and every PNG and EXR byte for byte but for the EXR header's capDate (the time
-it was written).
+"""`ibatm run EXPERIMENT --force` end to end, builds side by side (interleaved, best of
+N wall times), then each build's outputs compared with the first's: metrics.csv without
+its time and hash columns, and every PNG and EXR byte for byte but for the EXR header's
+capDate (the time it was written).
 
-    sweep_end_to_end.py --base OLD/ibatm --new NEW/ibatm [--runs 5] [--out DIR]
-                        [--experiment configs/ablations/weight_grid.yaml]
+    sweep_end_to_end.py --build base=OLD/ibatm --build new=NEW/ibatm [--build ...]
+                        [--runs 5] [--out DIR] [--experiment configs/ablations/weight_grid.yaml]
 """
 import argparse, csv, os, re, resource, subprocess, sys, time
 
@@ -50,30 +50,34 @@ def compare(a, b):
 
 def main():
     ap = argparse.ArgumentParser()
-    ap.add_argument("--base", required=True)
-    ap.add_argument("--new", required=True)
+    ap.add_argument("--build", action="append", required=True, help="LABEL=path/to/ibatm")
     ap.add_argument("--experiment", default="configs/ablations/weight_grid.yaml")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--out", default="/tmp/ibatm_sweep_end_to_end")
     args = ap.parse_args()
+    builds = [b.split("=", 1) for b in args.build]
     name = os.path.splitext(os.path.basename(args.experiment))[0]
-    times = {"base": [], "new": []}
+    times = {label: [] for label, _ in builds}
     for i in range(args.runs):
-        for label, exe in (("base", args.base), ("new", args.new)):
+        for label, exe in builds:
             wall, cpu = run(exe, args.experiment, os.path.join(args.out, label))
             times[label].append((wall, cpu))
             print(f"run {i + 1} {label}: {wall:.2f} s wall, {cpu:.2f} s cpu", flush=True)
+    first = builds[0][0]
+    best = {k: min(t[0] for t in v) for k, v in times.items()}
     for label in times:
         w = sorted(t[0] for t in times[label])
         c = sorted(t[1] for t in times[label])
-        print(f"{label}: best {w[0]:.2f} s, median {w[len(w) // 2]:.2f} s wall; best {c[0]:.2f} s cpu")
-    best = {k: min(t[0] for t in v) for k, v in times.items()}
-    print(f"speed-up (best wall): {best['base'] / best['new']:.2f}x")
-    n, images, bad = compare(os.path.join(args.out, "base", name), os.path.join(args.out, "new", name))
-    print(f"outputs: {n} rows, {images} images compared, {len(bad)} differences")
-    for b in bad[:20]:
-        print("  differs:", b)
-    return 1 if bad else 0
+        print(f"{label}: best {w[0]:.2f} s, median {w[len(w) // 2]:.2f} s wall; best {c[0]:.2f} s cpu; "
+              f"{best[first] / best[label]:.2f}x {first} (best wall)")
+    status = 0
+    for label, _ in builds[1:]:
+        n, images, bad = compare(os.path.join(args.out, first, name), os.path.join(args.out, label, name))
+        print(f"{label} vs {first}: {n} rows, {images} images compared, {len(bad)} differences")
+        for b in bad[:10]:
+            print("  differs:", b)
+        status |= 1 if bad else 0
+    return status
 
 
 if __name__ == "__main__":
