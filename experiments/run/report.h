@@ -22,10 +22,12 @@
 
 namespace ibatm {
 
-/// A part of index.html a report made: a heading and its HTML.
+/// A part of index.html a report made: a heading and its HTML. Sections are shown by
+/// rank (montage 0, sequences 1, plots 2), then in the order they were made.
 struct HtmlSection {
     std::string heading;
     std::string body;
+    int rank = 0;
 };
 
 struct ReportContext {
@@ -49,10 +51,11 @@ struct Report {
     std::function<void(ReportContext&)> write;
 };
 
-/// metrics.csv, montage, plots, provenance.json, index.html: in this order.
+/// sequences, metrics.csv, montage, plots, provenance.json, index.html: in this order.
 std::vector<Report> standardReports();
 
 // The reports, one file each.
+void writeSequencesReport(ReportContext& ctx);  ///< also adds flicker metrics to the records
 void writeMetricsCsv(ReportContext& ctx);
 void writeMontageReport(ReportContext& ctx);
 void writePlotsReport(ReportContext& ctx);

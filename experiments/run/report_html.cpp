@@ -3,6 +3,7 @@
 
 #include "experiments/stats_file.h"
 
+#include <algorithm>
 #include <filesystem>
 #include <sstream>
 
@@ -39,7 +40,9 @@ void writeHtmlReport(ReportContext& ctx)
       << html(ctx.git.commit.empty() ? "unknown" : ctx.git.commit) << "</code>"
       << (ctx.git.dirty ? " (with uncommitted changes)" : "") << "; see <a href=\"provenance.json\">provenance.json</a>"
       << " and <a href=\"metrics.csv\">metrics.csv</a>.</p>\n";
-    for (const auto& s : ctx.html) h << "<h2>" << html(s.heading) << "</h2>\n" << s.body;
+    std::vector<HtmlSection> sections = ctx.html;
+    std::stable_sort(sections.begin(), sections.end(), [](const HtmlSection& a, const HtmlSection& b) { return a.rank < b.rank; });
+    for (const auto& s : sections) h << "<h2>" << html(s.heading) << "</h2>\n" << s.body;
     h << "<h2>Renders</h2>\n<table><tr><th>image</th>";
     for (const auto& c : csvHeader(spec)) h << "<th>" << html(c) << "</th>";
     h << "</tr>\n";

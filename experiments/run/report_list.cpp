@@ -5,7 +5,8 @@ namespace ibatm {
 
 std::vector<Report> standardReports()
 {
-    return {{"metrics.csv", writeMetricsCsv},
+    return {{"sequences", writeSequencesReport},
+            {"metrics.csv", writeMetricsCsv},
             {"montage", writeMontageReport},
             {"plots", writePlotsReport},
             {"provenance", writeProvenanceReport},

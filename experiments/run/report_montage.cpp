@@ -63,7 +63,7 @@ void writeMontageReport(ReportContext& ctx)
     std::string warning;
     const Image montage = renderMontage(panels, mo, &warning);
     writeImageAtomic(montage, (std::filesystem::path(ctx.summary.outDir) / "montage.png").string());
-    ctx.html.push_back({"Montage", "<img class=\"wide\" src=\"montage.png\">\n"});
+    ctx.html.push_back({"Montage", "<img class=\"wide\" src=\"montage.png\">\n", 0});
     if (!warning.empty()) ctx.summary.notes.push_back(warning);
 }
 

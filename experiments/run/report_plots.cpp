@@ -57,7 +57,7 @@ void writePlotsReport(ReportContext& ctx)
             ctx.out << "FAILED plot " << plot.name << ": " << err << "\n";
         }
     }
-    if (!body.empty()) ctx.html.push_back({"Plots", body});
+    if (!body.empty()) ctx.html.push_back({"Plots", body, 2});
 }
 
 }  // namespace ibatm

@@ -3,6 +3,7 @@
 #include "core/flip.h"
 #include "core/image_metrics.h"
 #include "core/ssim.h"
+#include "experiments/claims/boundary_contrast.h"
 
 #include <algorithm>
 
@@ -45,6 +46,9 @@ std::map<std::string, double> computeMetrics(const ExperimentSpec& spec, const I
         if (wanted("ssim")) out["ssim"] = ssim(a, b);
         if (wanted("ms_ssim"))
             out["ms_ssim"] = a.width >= kMsSsimMinSize && a.height >= kMsSsimMinSize ? msSsim(a, b) : NAN;
+        // Against the reference's display image, whatever `compare` says: it is the
+        // footprint of a labelled structure (experiments/claims/boundary_contrast.h).
+        if (wanted("boundary_contrast")) out["boundary_contrast"] = boundaryContrast(display, reference->display).contrast;
         if (wanted("flip")) {
             requireSameSize(a, b);
             out["flip"] = flip(reference->flipReference(spec.compareHdr), b).mean;
