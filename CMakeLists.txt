@@ -36,6 +36,17 @@ endforeach()
 find_package(yaml-cpp 0.7 CONFIG REQUIRED)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(ZLIB REQUIRED)
+# The Python module (experiments/python/) over Debian's pybind11 and /usr/bin/python3,
+# not the first python3 on a PATH (which may be another installation without numpy).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.10 CONFIG QUIET)
+option(IBATM_BUILD_PYTHON "Build the Python module `import ibatm` (needs pybind11)" ${pybind11_FOUND})
+if(IBATM_BUILD_PYTHON AND NOT pybind11_FOUND)
+  message(FATAL_ERROR "IBATM_BUILD_PYTHON needs pybind11 (Debian: pybind11-dev python3-dev)")
+endif()
 
 # --- flags as interface targets --------------------------------------------------------
 add_library(ibatm_warnings INTERFACE)
@@ -55,6 +66,13 @@ endif()
 # -fopenmp-simd honours `#pragma omp simd` on the kernel's sample loops without
 # linking an OpenMP runtime (threads come from TBB).
 target_compile_options(ibatm_options INTERFACE -fno-math-errno -fopenmp-simd)
+if(IBATM_BUILD_PYTHON)
+  # The module links the static libraries into a shared object: position-independent code,
+  # and no semantic interposition so that the libraries inline their own functions as the
+  # executable's position-independent build does.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(ibatm_options INTERFACE -fno-semantic-interposition)
+endif()
 if(IBATM_ENABLE_DCHECKS)
   target_compile_definitions(ibatm_options INTERFACE IBATM_ENABLE_DCHECKS=1)
 endif()
@@ -78,6 +96,9 @@ endif()
 add_subdirectory(core)
 add_subdirectory(measures)
 add_subdirectory(experiments)
+if(IBATM_BUILD_PYTHON)
+  add_subdirectory(experiments/python)
+endif()
 
 # --- the installed package: `find_package(ibatm)` for measure plugins --------------------
 # ibatm exports its symbols so that plugins (core/plugin_api.h) link against the running

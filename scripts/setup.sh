@@ -10,6 +10,7 @@ packages=(
   libyaml-cpp-dev libeigen3-dev zlib1g-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-skimage python3-matplotlib python3-openimageio
+  pybind11-dev python3-dev python3-pybind11 python3-pytest   # the Python module and its tests
   fonts-dejavu-core   # montage captions: OpenImageIO's render_text needs a TrueType font
 )
 

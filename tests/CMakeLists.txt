@@ -60,3 +60,17 @@ endif()
 
 # The lane-sampler test compares paths bit for bit: build it as renderer.cpp is built.
 set_source_files_properties(unit/dense_sampler_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+
+# The Python module (experiments/python/): pytest over the package assembled in
+# <build>/python, one ctest per test file; the files compare with the ibatm executable.
+if(IBATM_BUILD_PYTHON)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(test_file ${python_tests})
+    get_filename_component(test_name ${test_file} NAME_WE)
+    string(REGEX REPLACE "^test_" "" test_name ${test_name})
+    add_test(NAME python.${test_name}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
+    set_tests_properties(python.${test_name} PROPERTIES LABELS python TIMEOUT 600
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;IBATM_EXE=$<TARGET_FILE:ibatm>;IBATM_SOURCE_DIR=${PROJECT_SOURCE_DIR}")
+  endforeach()
+endif()

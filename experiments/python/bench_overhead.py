@@ -1,0 +1,81 @@
+#!/usr/bin/python3
+"""The Python module's overhead over `ibatm render`, on the peers' 256^3 volume at 512^2.
+
+For each mode, interleaved: `ibatm render configs/bench/peer_view_ml256.yaml --stats`
+with the volume read from the peers' raw file (render_ms: the render alone), and
+ibatm.render of the same config over one reused ibatm.Volume made from the same
+file as a numpy array (the wall time of the whole call: config, render, tone mapping,
+arrays). Also checks that the two give the same bits. Prints a Markdown table.
+
+    /usr/bin/python3 ../shared/peers/gen_ml.py 256 /tmp/peers
+    PYTHONPATH=build/python /usr/bin/python3 experiments/python/bench_overhead.py \\
+        --ibatm build/ibatm --raw /tmp/peers/ml256_f32.raw --runs 7
+"""
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import tempfile
+import time
+
+import numpy as np
+
+import ibatm
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+CONFIG = os.path.join(HERE, "..", "..", "configs", "bench", "peer_view_ml256.yaml")
+MODES = {
+    "dvr": {"compositing.mode": "dvr"},
+    "ibatm_mi_mg": {"compositing.mode": "ibatm", "compositing.weights": {"max_intensity": 1, "max_gradient": 1}},
+}
+
+
+def cli_render(exe, raw, overrides, work, threads):
+    stats = os.path.join(work, "stats.json")
+    hdr = os.path.join(work, "cli.exr")
+    args = [exe, "render", CONFIG, "--quiet", "--stats", stats,
+            "--set", "volume={path: %s, dims: [256, 256, 256], type: float32}" % raw,
+            "--set", "output.hdr=%s" % hdr]
+    if threads:
+        args += ["--threads", str(threads)]
+    for key, value in overrides.items():
+        args += ["--set", "%s=%s" % (key, json.dumps(value))]
+    subprocess.run(args, check=True)
+    with open(stats) as f:
+        return json.load(f)["render_ms"], hdr
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--ibatm", default="build/ibatm")
+    parser.add_argument("--raw", default="/tmp/peers/ml256_f32.raw")
+    parser.add_argument("--runs", type=int, default=7)
+    parser.add_argument("--threads", type=int, default=0)
+    args = parser.parse_args()
+
+    data = np.fromfile(args.raw, np.float32).reshape(256, 256, 256)
+    volume = ibatm.Volume(data)
+    print("| mode | `ibatm render` render_ms (best / median) | `ibatm.render` wall ms (best / median) "
+          "| its render_ms (best) | overhead (best / median) | same bits |")
+    print("|---|---|---|---|---|---|")
+    with tempfile.TemporaryDirectory() as work:
+        for mode, overrides in MODES.items():
+            result = ibatm.render(CONFIG, volume=volume, overrides=overrides, threads=args.threads)  # prepares
+            cli, wall, inner = [], [], []
+            for _ in range(args.runs):
+                ms, hdr = cli_render(args.ibatm, args.raw, overrides, work, args.threads)
+                cli.append(ms)
+                start = time.perf_counter()
+                result = ibatm.render(CONFIG, volume=volume, overrides=overrides, threads=args.threads)
+                wall.append((time.perf_counter() - start) * 1e3)
+                inner.append(result.stats["render_ms"])
+            same = ibatm.read_image(hdr).tobytes() == result.hdr.tobytes()
+            print("| %s | %.1f / %.1f | %.1f / %.1f | %.1f | %+.1f %% / %+.1f %% | %s |" % (
+                mode, min(cli), statistics.median(cli), min(wall), statistics.median(wall), min(inner),
+                100 * (min(wall) / min(cli) - 1), 100 * (statistics.median(wall) / statistics.median(cli) - 1),
+                "yes" if same else "NO"))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,104 @@
+#include "config_source.h"
+
+#include "experiments/data_root.h"
+#include "measures/register_builtin.h"
+#include "yaml_convert.h"
+
+#include <filesystem>
+
+namespace py = pybind11;
+namespace fs = std::filesystem;
+
+namespace ibatm::python {
+
+namespace {
+
+/// `volume.path: data:...` resolved against the data root, as `ibatm render` does; a
+/// missing file is a config error naming the key's line and the data root.
+void resolveDataVolume(ConfigSource& c)
+{
+    YAML::Node vol = c.root["volume"];
+    if (!vol.IsMap() || !vol["path"].IsScalar() || !isDataPath(vol["path"].Scalar())) return;
+    const DataRoot dataRoot = findDataRoot(c.dataRoot, c.origin->file.front() == '<' ? "." : c.origin->file);
+    const std::string given = vol["path"].Scalar();
+    const std::string file = resolveDataPath(dataRoot, given);
+    std::error_code ec;
+    if (!dataRoot.exists || !fs::is_regular_file(file, ec)) {
+        const YAML::Mark m = vol["path"].Mark();
+        SourceLocation where{c.origin->file, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
+        if (c.origin->overridden.count("volume.path")) where = {"--set", 0, 0};
+        throw ConfigError(where, "volume.path",
+                          "\"" + given + "\": no such file under the data root " +
+                              (dataRoot.dir.empty() ? std::string("<none>") : dataRoot.dir) + " (" +
+                              dataRoot.source + "); give data_root=DIR or set IBATM_DATA");
+    }
+    vol["path"] = file;
+}
+
+}  // namespace
+
+MeasureRegistry& moduleRegistry()
+{
+    static MeasureRegistry* registry = new MeasureRegistry(builtinMeasureRegistry());  // never destroyed:
+    return *registry;  // its Python measures' factories must outlive the interpreter's exit
+}
+
+ConfigSource readConfig(ConfigKind kind, py::handle source,
+                        const std::vector<std::pair<std::string, py::object>>& overrides,
+                        const std::string& dataRoot)
+{
+    ConfigSource c;
+    c.origin = std::make_shared<ConfigOrigin>();
+    c.dataRoot = dataRoot;
+    if (kind == ConfigKind::Path) {
+        const std::string path = source.cast<std::string>();
+        c.root = loadYamlFile(path);
+        c.origin->file = path;
+        const std::string base = fs::path(path).parent_path().string();
+        c.baseDir = base.empty() ? "." : base;
+    } else if (kind == ConfigKind::Text) {
+        c.origin->file = "<string>";
+        try {
+            c.root = YAML::Load(source.cast<std::string>());
+        } catch (const YAML::ParserException& e) {
+            throw ConfigError({"<string>", e.mark.line + 1, e.mark.column + 1}, "", "YAML syntax error: " + e.msg);
+        }
+        if (c.root.IsNull()) c.root = YAML::Node(YAML::NodeType::Map);
+        if (!c.root.IsMap()) throw ConfigError({"<string>", 1, 1}, "", "a config must be a map of sections");
+    } else {
+        c.origin->file = "<dict>";
+        c.root = toYaml(source, "");
+    }
+    for (const auto& [key, value] : overrides) setOverride(c, key, value);
+    return c;
+}
+
+void setOverride(ConfigSource& config, const std::string& key, py::handle value)
+{
+    applyOverride(config.root, key + "=" + toYamlText(value, key), *config.origin);
+}
+
+RenderSettings parseSettings(const ConfigSource& config, YAML::Node* resolved)
+{
+    ParamDict dict(config.root, config.origin);  // reads only: the marks (lines) stay
+    RenderSettings settings = parseRenderSettings(dict, moduleRegistry());
+    parseOutputSettings(dict);  // checked as the command line checks it; nothing is written
+    dict.getStrings("plugins", {});
+    dict.markRead("volume");
+    dict.checkUnused({"volume"});
+    if (resolved) *resolved = dict.resolved();
+    return settings;
+}
+
+Volume loadConfigVolume(ConfigSource& c)
+{
+    resolveDataVolume(c);
+    ParamDict dict(c.root, c.origin);
+    if (!dict.has("volume")) throw dict.error("volume", "is required (a path or a generator)");
+    ParamDict& vol = dict.child("volume");
+    Volume v = loadVolume(vol, c.baseDir);
+    vol.checkUnused();
+    return v;
+}
+
+}  // namespace ibatm::python
