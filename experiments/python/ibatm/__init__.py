@@ -13,24 +13,44 @@ Errors are ibatm.Error subclasses carrying the command line's message (ConfigErr
 also its file, line, column and key).
 """
 
-import collections
 import os
 
 from ._ibatm import (ConfigError, Error, IoError, Segment, UsageError, ValueError,  # noqa: F401
-                     read_image, write_image)
+                     read_image, tonemap, write_image)
 from . import _ibatm
 
 __all__ = ["Volume", "render", "render_batch", "measures", "compare", "run", "register_measure",
-           "read_image", "write_image", "RenderResult", "Segment",
+           "read_image", "write_image", "tonemap", "RenderResult", "Segment",
            "Error", "ConfigError", "IoError", "ValueError", "UsageError"]
 
-RenderResult = collections.namedtuple("RenderResult", "hdr display stats config")
-RenderResult.__doc__ = """One render.
+class RenderResult:
+    """One render; unpacks as ``hdr, display, stats, config = ibatm.render(...)``.
 
-hdr      float32 H x W x 4: the HDR colour and alpha, as `ibatm render` writes the EXR
-display  uint8 H x W x 3: the tone-mapped image, as it writes the PNG
-stats    dict: the keys of `ibatm render --stats` (render_ms, samples_evaluated, ...)
-config   dict: the resolved config (every key with the value used; no volume section)"""
+    hdr      float32 H x W x 4: the HDR colour and alpha, as `ibatm render` writes the EXR
+    display  uint8 H x W x 3: the tone-mapped image, as it writes the PNG (made on first
+             use: tone mapping takes a few milliseconds at 512 x 512)
+    stats    dict: the keys of `ibatm render --stats` (render_ms, samples_evaluated, ...)
+    config   dict: the resolved config (every key with the value used; no volume section)
+    """
+
+    __slots__ = ("hdr", "stats", "config", "_tonemap", "_display")
+
+    def __init__(self, hdr, stats, config, tonemap_settings):
+        self.hdr, self.stats, self.config = hdr, stats, config
+        self._tonemap, self._display = tonemap_settings, None
+
+    @property
+    def display(self):
+        if self._display is None:
+            self._display = tonemap(self.hdr, *self._tonemap)
+        return self._display
+
+    def __iter__(self):
+        return iter((self.hdr, self.display, self.stats, self.config))
+
+    def __repr__(self):
+        return "<ibatm.RenderResult %dx%d, render_ms %.1f>" % (self.hdr.shape[1], self.hdr.shape[0],
+                                                             self.stats["render_ms"])
 
 
 def _config_source(config):
@@ -97,9 +117,8 @@ def render(config=None, volume=None, *, overrides=None, threads=0, data_root="",
     Nothing is written: the config's ``output`` section is checked and ignored.
     """
     kind, source = _config_source(config)
-    hdr, display, stats, resolved = _ibatm._render(kind, source, _overrides(overrides, kwargs), volume,
-                                                   threads, os.fspath(data_root))
-    return RenderResult(hdr, display, stats, resolved)
+    return RenderResult(*_ibatm._render(kind, source, _overrides(overrides, kwargs), volume, threads,
+                                        os.fspath(data_root)))
 
 
 def render_batch(config=None, weights=(), volume=None, *, overrides=None, threads=0, data_root="", **kwargs):

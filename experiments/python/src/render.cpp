@@ -43,8 +43,9 @@ py::dict statsDict(const RenderStats& s, double loadMs)
 
 /// One render's outputs, made with the GIL released.
 struct Rendered {
-    Image hdr, display;
+    Image hdr;
     RenderStats stats;
+    ToneMapSettings tonemap;
 };
 
 /// The render's outputs; the stats' precomputation times are the preparation's (the
@@ -56,18 +57,28 @@ Rendered finish(RenderResult&& r, const RenderSettings& settings, const Prepared
     r.stats.skipGridMs = prepared.skipGridMs;
     for (const float v : r.image.pixels)  // as `ibatm render`: a NaN here is a bug, never a result
         if (!std::isfinite(v)) throw std::logic_error("the render produced a non-finite value");
-    const auto& tm = settings.tonemap;
-    Rendered out;
-    out.display = toneMap(r.image, tm.brightness, tm.contrast, tm.gamma);
-    out.hdr = std::move(r.image);
-    out.stats = r.stats;
-    return out;
+    return {std::move(r.image), r.stats, settings.tonemap};
 }
 
+/// (hdr, stats, resolved config, tonemap settings); the Python layer makes the display
+/// image from the last when it is first asked for (tone mapping 512² takes longer than
+/// the module's whole overhead may).
 py::tuple toPython(Rendered&& r, double loadMs, const YAML::Node& resolved)
 {
-    py::array_t<uint8_t> display = toDisplayBytes(r.display);
-    return py::make_tuple(toArray(std::move(r.hdr)), display, statsDict(r.stats, loadMs), fromYaml(resolved));
+    const auto& tm = r.tonemap;
+    return py::make_tuple(toArray(std::move(r.hdr)), statsDict(r.stats, loadMs), fromYaml(resolved),
+                          py::make_tuple(tm.brightness, tm.contrast, tm.gamma));
+}
+
+py::array_t<uint8_t> displayOf(const py::array& hdr, double brightness, double contrast, double gamma)
+{
+    const Image image = fromArray(hdr, "hdr");
+    Image display;
+    {
+        py::gil_scoped_release release;
+        display = toneMap(image, brightness, contrast, gamma);
+    }
+    return toDisplayBytes(display);
 }
 
 /// The volume to render: the given one, or the config's loaded (and kept for the call).
@@ -147,6 +158,10 @@ void bindRender(py::module_& m)
 {
     m.def("_render", &renderOne, py::arg("kind"), py::arg("source"), py::arg("overrides"), py::arg("volume"),
           py::arg("threads"), py::arg("data_root"));
+    m.def("tonemap", &displayOf, py::arg("hdr"), py::arg("brightness") = 1.0, py::arg("contrast") = 1.0,
+          py::arg("gamma") = 1.0,
+          "The display image (uint8 H x W x 3, the PNG's bytes) of an HDR image, by SPEC section 5's mapping "
+          "clamp(contrast * (brightness * c - 0.5) + 0.5, 0, 1) ** (1 / gamma).");
     m.def("_render_batch", &renderMany, py::arg("kind"), py::arg("source"), py::arg("overrides"),
           py::arg("weights"), py::arg("volume"), py::arg("threads"), py::arg("data_root"));
 }

@@ -4,11 +4,12 @@
 For each mode, interleaved: `ibatm render configs/bench/peer_view_ml256.yaml --stats`
 with the volume read from the peers' raw file (render_ms: the render alone), and
 ibatm.render of the same config over one reused ibatm.Volume made from the same
-file as a numpy array (the wall time of the whole call: config, render, tone mapping,
-arrays). Also checks that the two give the same bits. Prints a Markdown table.
+file as a numpy array (the wall time of the whole call: config, preparation, render,
+arrays; and, apart, of making the display image, which the command line does outside
+render_ms too). Also checks that the two give the same bits. Prints a Markdown table.
 
     /usr/bin/python3 ../shared/peers/gen_ml.py 256 /tmp/peers
-    PYTHONPATH=build/python /usr/bin/python3 experiments/python/bench_overhead.py \\
+    PYTHONPATH=build/python /usr/bin/python3 experiments/python/scripts/bench_overhead.py \\
         --ibatm build/ibatm --raw /tmp/peers/ml256_f32.raw --runs 7
 """
 import argparse
@@ -24,7 +25,7 @@ import numpy as np
 import ibatm
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-CONFIG = os.path.join(HERE, "..", "..", "configs", "bench", "peer_view_ml256.yaml")
+CONFIG = os.path.join(HERE, "..", "..", "..", "configs", "bench", "peer_view_ml256.yaml")
 MODES = {
     "dvr": {"compositing.mode": "dvr"},
     "ibatm_mi_mg": {"compositing.mode": "ibatm", "compositing.weights": {"max_intensity": 1, "max_gradient": 1}},
@@ -57,12 +58,12 @@ def main():
     data = np.fromfile(args.raw, np.float32).reshape(256, 256, 256)
     volume = ibatm.Volume(data)
     print("| mode | `ibatm render` render_ms (best / median) | `ibatm.render` wall ms (best / median) "
-          "| its render_ms (best) | overhead (best / median) | same bits |")
-    print("|---|---|---|---|---|---|")
+          "| its render_ms (best) | overhead (best / median) | `.display` ms (best) | same bits |")
+    print("|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as work:
         for mode, overrides in MODES.items():
             result = ibatm.render(CONFIG, volume=volume, overrides=overrides, threads=args.threads)  # prepares
-            cli, wall, inner = [], [], []
+            cli, wall, inner, display = [], [], [], []
             for _ in range(args.runs):
                 ms, hdr = cli_render(args.ibatm, args.raw, overrides, work, args.threads)
                 cli.append(ms)
@@ -70,11 +71,14 @@ def main():
                 result = ibatm.render(CONFIG, volume=volume, overrides=overrides, threads=args.threads)
                 wall.append((time.perf_counter() - start) * 1e3)
                 inner.append(result.stats["render_ms"])
+                start = time.perf_counter()
+                result.display
+                display.append((time.perf_counter() - start) * 1e3)
             same = ibatm.read_image(hdr).tobytes() == result.hdr.tobytes()
-            print("| %s | %.1f / %.1f | %.1f / %.1f | %.1f | %+.1f %% / %+.1f %% | %s |" % (
+            print("| %s | %.1f / %.1f | %.1f / %.1f | %.1f | %+.1f %% / %+.1f %% | %.1f | %s |" % (
                 mode, min(cli), statistics.median(cli), min(wall), statistics.median(wall), min(inner),
                 100 * (min(wall) / min(cli) - 1), 100 * (statistics.median(wall) / statistics.median(cli) - 1),
-                "yes" if same else "NO"))
+                min(display), "yes" if same else "NO"))
 
 
 if __name__ == "__main__":

@@ -7,7 +7,7 @@ rendered with one Volume and one render_batch call, so the volume is loaded and 
 gradients computed once. Each panel is labelled with its SSIM against the DVR panel
 (both weights 0), as `ibatm run configs/paper/fig7.yaml` reports in metrics.csv.
 
-    PYTHONPATH=build/python /usr/bin/python3 experiments/python/fig7_grid.py results/python/fig7_grid.png
+    PYTHONPATH=build/python /usr/bin/python3 experiments/python/scripts/fig7_grid.py results/python/fig7_grid.png
 """
 import argparse
 import os
@@ -20,7 +20,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import ibatm  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-BASE = os.path.join(HERE, "..", "..", "configs", "base", "headsq.yaml")
+BASE = os.path.join(HERE, "..", "..", "..", "configs", "base", "headsq.yaml")
 W_X = [0, 0.5, 1]      # max_intensity, as configs/paper/fig7.yaml
 W_Y = [0, 1.5, 3]      # max_gradient
 
