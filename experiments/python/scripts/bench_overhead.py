@@ -58,8 +58,9 @@ def main():
     data = np.fromfile(args.raw, np.float32).reshape(256, 256, 256)
     volume = ibatm.Volume(data)
     print("| mode | `ibatm render` render_ms (best / median) | `ibatm.render` wall ms (best / median) "
-          "| its render_ms (best) | overhead (best / median) | `.display` ms (best) | same bits |")
-    print("|---|---|---|---|---|---|---|")
+          "| its render_ms (best) | wall − its render_ms (best) | overhead (best / median) | `.display` ms (best) "
+          "| same bits |")
+    print("|---|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as work:
         for mode, overrides in MODES.items():
             result = ibatm.render(CONFIG, volume=volume, overrides=overrides, threads=args.threads)  # prepares
@@ -75,8 +76,9 @@ def main():
                 result.display
                 display.append((time.perf_counter() - start) * 1e3)
             same = ibatm.read_image(hdr).tobytes() == result.hdr.tobytes()
-            print("| %s | %.1f / %.1f | %.1f / %.1f | %.1f | %+.1f %% / %+.1f %% | %.1f | %s |" % (
+            print("| %s | %.1f / %.1f | %.1f / %.1f | %.1f | %.2f | %+.1f %% / %+.1f %% | %.1f | %s |" % (
                 mode, min(cli), statistics.median(cli), min(wall), statistics.median(wall), min(inner),
+                min(w - i for w, i in zip(wall, inner)),
                 100 * (min(wall) / min(cli) - 1), 100 * (statistics.median(wall) / statistics.median(cli) - 1),
                 min(display), "yes" if same else "NO"))
 

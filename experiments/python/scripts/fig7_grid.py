@@ -39,7 +39,7 @@ def load_volume(args):
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("out", nargs="?", default="fig7_grid.png", help="the plot (.png)")
-    parser.add_argument("--size", type=int, default=224, help="panel width and height in pixels")
+    parser.add_argument("--size", type=int, default=384, help="panel width and height in pixels (fig7.yaml: 384)")
     parser.add_argument("--data-root", default="", help="where data: paths point")
     args = parser.parse_args()
 
@@ -54,8 +54,7 @@ def main():
         ax = axes[i // len(W_X)][i % len(W_X)]
         ax.imshow(r.display)
         ssim = ibatm.compare(reference, r.display)["ssim"]
-        ax.set_title("w_x %g, w_y %g\nSSIM %.3f, %.0f ms" % (w["max_intensity"], w["max_gradient"], ssim,
-                                                            r.stats["render_ms"]), fontsize=8)
+        ax.set_title("w_x %g, w_y %g\nSSIM %.4f" % (w["max_intensity"], w["max_gradient"], ssim), fontsize=8)
         ax.set_xticks([])
         ax.set_yticks([])
     fig.suptitle("Figure 7: %s, w_x max_intensity x w_y max_gradient" % name, fontsize=10)
