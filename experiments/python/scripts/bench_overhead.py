@@ -47,12 +47,33 @@ def cli_render(exe, raw, overrides, work, threads):
         return json.load(f)["render_ms"], hdr
 
 
+def breakdown(volume, runs):
+    """Best wall − render_ms of ibatm.render in steps from a minimal call to the benchmark's."""
+    def best(config, vol, size):
+        b = float("inf")
+        for _ in range(runs):
+            start = time.perf_counter()
+            r = ibatm.render(config, volume=vol, compositing__mode="dvr", camera__width=size, camera__height=size)
+            b = min(b, (time.perf_counter() - start) * 1e3 - r.stats["render_ms"])
+        return b
+    tiny = ibatm.Volume.load(generator="sphere", size=8)
+    inline = {"camera": {"type": "orbit"}}
+    steps = [("a dict config, 1 pixel, an 8^3 volume", best(inline, tiny, 1)),
+             ("the config file instead", best(CONFIG, tiny, 1)),
+             ("the 256^3 volume instead", best(CONFIG, volume, 1)),
+             ("512^2 pixels instead", best(CONFIG, volume, 512))]
+    print("\n| call | wall − render_ms, best of %d (ms) |\n|---|---|" % runs)
+    for name, ms in steps:
+        print("| %s | %.2f |" % (name, ms))
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--ibatm", default="build/ibatm")
     parser.add_argument("--raw", default="/tmp/peers/ml256_f32.raw")
     parser.add_argument("--runs", type=int, default=7)
     parser.add_argument("--threads", type=int, default=0)
+    parser.add_argument("--breakdown", action="store_true", help="also time the call's parts")
     args = parser.parse_args()
 
     data = np.fromfile(args.raw, np.float32).reshape(256, 256, 256)
@@ -81,6 +102,8 @@ def main():
                 min(w - i for w, i in zip(wall, inner)),
                 100 * (min(wall) / min(cli) - 1), 100 * (statistics.median(wall) / statistics.median(cli) - 1),
                 min(display), "yes" if same else "NO"))
+    if args.breakdown:
+        breakdown(volume, 30)
 
 
 if __name__ == "__main__":
