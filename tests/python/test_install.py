@@ -10,8 +10,8 @@ BINARY_DIR = os.environ.get("IBATM_BINARY_DIR")
 
 @pytest.mark.skipif(not BINARY_DIR, reason="IBATM_BINARY_DIR (the build folder) is not set")
 def test_the_installed_package_imports_and_renders(tmp_path):
-    subprocess.run([os.environ.get("IBATM_CMAKE", "cmake"), "--install", BINARY_DIR, "--prefix", str(tmp_path)], check=True,
-                   capture_output=True)
+    cmake = os.environ.get("IBATM_CMAKE", "cmake")
+    subprocess.run([cmake, "--install", BINARY_DIR, "--prefix", str(tmp_path)], check=True, capture_output=True)
     site = tmp_path / "lib" / ("python%d.%d" % sys.version_info[:2]) / "dist-packages"
     assert (site / "ibatm" / "__init__.py").is_file()
     script = ("import ibatm; assert ibatm.__file__.startswith(%r), ibatm.__file__; "

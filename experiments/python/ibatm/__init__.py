@@ -4,7 +4,7 @@ The C++ renderer for Python notebooks (README.md beside this package's sources):
 
     import ibatm, numpy as np
     vol = ibatm.Volume(np.fromfile("engine.raw", np.uint8).reshape(128, 256, 256))
-    hdr, display, stats = ibatm.render({"compositing": {"mode": "dvr"}}, volume=vol)
+    hdr, display, stats, config = ibatm.render({"compositing": {"mode": "dvr"}}, volume=vol)
 
 A config is what ``ibatm render`` reads: a path, YAML text or a dict. Overrides are
 dotted keys, as ``--set KEY=VALUE``: ``overrides={"compositing.weights.depth": 50}``, or
@@ -22,6 +22,7 @@ from . import _ibatm
 __all__ = ["Volume", "render", "render_batch", "measures", "compare", "run", "register_measure",
            "read_image", "write_image", "tonemap", "RenderResult", "Segment",
            "Error", "ConfigError", "IoError", "ValueError", "UsageError"]
+
 
 class RenderResult:
     """One render; unpacks as ``hdr, display, stats, config = ibatm.render(...)``.

@@ -111,7 +111,7 @@ std::shared_ptr<PyVolume> fromArray(py::array array, std::optional<std::array<do
 {
     if (axes != "zyx" && axes != "xyz") throw UsageError("axes must be \"zyx\" or \"xyz\", got \"" + axes + "\"");
     if (array.ndim() != 3) throw ValueError("a volume is a 3-d array; got " + std::to_string(array.ndim()) + " dimensions");
-    if (axes == "xyz") array = py::array::ensure(array.attr("transpose")(2, 1, 0));  // a view: [z, y, x] from here on
+    if (axes == "xyz") array = py::array::ensure(array.attr("transpose")(2, 1, 0));  // a view, [z, y, x]
     const auto type = voxelTypeOf(array.dtype());
     if (!type)
         throw ValueError("voxels of dtype " + py::str(array.dtype()).cast<std::string>() +
