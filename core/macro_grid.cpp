@@ -1,7 +1,12 @@
 #include "core/macro_grid.h"
 
-#include "core/vdb_field.h"
 #include "core/voxel_passes.h"
+
+// The VDB constructor needs OpenVDB, which the ibatm executable does not link: this file
+// is compiled a second time, with IBATM_VDB_MODULE, into libibatm_vdb.so (modules/vdb).
+#ifdef IBATM_VDB_MODULE
+#include "core/openvdb_field.h"
+#endif
 
 #include <tbb/parallel_for.h>
 
@@ -17,13 +22,6 @@ constexpr float kInf = std::numeric_limits<float>::infinity();
 constexpr float kWiden = 4e-6f;  // a few float ulps, relative
 
 MacroGrid::Range emptyRange() { return {kInf, -kInf, 0.0f}; }
-
-void include(MacroGrid::Range& r, float s, float g)
-{
-    r.sMin = std::min(r.sMin, s);
-    r.sMax = std::max(r.sMax, s);
-    r.gMax = std::max(r.gMax, g);
-}
 
 std::array<int64_t, 3> cellCounts(const std::array<int64_t, 3>& dims)
 {
@@ -84,7 +82,19 @@ MacroGrid::MacroGrid(const DenseField& field)
     finish(raw);
 }
 
-MacroGrid::MacroGrid(const VdbField& field)
+#ifdef IBATM_VDB_MODULE
+namespace {
+
+void include(MacroGrid::Range& r, float s, float g)
+{
+    r.sMin = std::min(r.sMin, s);
+    r.sMax = std::max(r.sMax, s);
+    r.gMax = std::max(r.gMax, g);
+}
+
+}  // namespace
+
+MacroGrid::MacroGrid(const OpenVdbField& field)
 {
     const VolumeGeometry& geom = field.geometry();
     const auto d = geom.dims;
@@ -139,5 +149,6 @@ MacroGrid::MacroGrid(const VdbField& field)
     }
     finish(raw);
 }
+#endif  // IBATM_VDB_MODULE
 
 }  // namespace ibatm
