@@ -11,6 +11,7 @@ packages=(
   libyaml-cpp-dev libeigen3-dev zlib1g-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-skimage python3-matplotlib python3-openimageio
+  pybind11-dev python3-dev python3-pybind11 python3-pytest   # the Python module and its tests
   fonts-dejavu-core   # montage captions: OpenImageIO's render_text needs a TrueType font
   ffmpeg              # turntable videos and GIF previews (experiments/claims/sequence_report.h)
   libcpp-httplib-dev nlohmann-json3-dev            # ibatm explore: its HTTP server and JSON
