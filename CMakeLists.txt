@@ -20,10 +20,15 @@ set(IBATM_SANITIZE "" CACHE STRING "Sanitizers: empty, address, undefined, addre
 option(IBATM_BUILD_FUZZERS "Build the libFuzzer targets in tests/fuzz (needs clang; implies ASan+UBSan)" OFF)
 
 # --- dependencies (Debian bookworm packages; see scripts/setup.sh) -------------------
+# What each library is for and when it is loaded: README.md, "Libraries". The ibatm
+# executable links only what every command may need; OpenImageIO (whose package pulls in
+# some 260 shared libraries) and OpenVDB live in modules/ and are dlopen()ed on first use.
 # Debian ships FindOpenVDB.cmake outside CMake's default module path.
 list(APPEND CMAKE_MODULE_PATH /usr/lib/x86_64-linux-gnu/cmake/OpenVDB /usr/lib/cmake/OpenVDB)
 find_package(OpenVDB 10 REQUIRED)
 find_package(TBB REQUIRED)
+find_package(OpenEXR 3 CONFIG REQUIRED)
+find_package(PNG 1.6 REQUIRED)
 find_package(OpenImageIO 2.4 CONFIG REQUIRED)
 # Debian's OpenImageIO target names /usr/include/opencv4, which need not exist.
 foreach(prop INTERFACE_INCLUDE_DIRECTORIES INTERFACE_SYSTEM_INCLUDE_DIRECTORIES)
@@ -39,6 +44,23 @@ find_package(ZLIB REQUIRED)
 # XXH3 digests of volume files (core/checksum.cpp): Debian ships no CMake package for it.
 find_path(XXHASH_INCLUDE_DIR xxhash.h REQUIRED)
 find_library(XXHASH_LIBRARY xxhash REQUIRED)
+# The Python module (experiments/python/) over Debian's pybind11 and /usr/bin/python3,
+# not the first python3 on a PATH (which may be another installation without numpy).
+if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+  set(Python_EXECUTABLE /usr/bin/python3 CACHE FILEPATH "The Python the module is built for")
+endif()
+set(PYBIND11_FINDPYTHON ON)
+find_package(pybind11 2.10 CONFIG QUIET)
+# Off by default in sanitizer and fuzzer builds: an extension module needs the sanitizer
+# runtime preloaded into the interpreter.
+set(IBATM_PYTHON_DEFAULT ${pybind11_FOUND})
+if(IBATM_SANITIZE OR IBATM_BUILD_FUZZERS)
+  set(IBATM_PYTHON_DEFAULT OFF)
+endif()
+option(IBATM_BUILD_PYTHON "Build the Python module `import ibatm` (needs pybind11)" ${IBATM_PYTHON_DEFAULT})
+if(IBATM_BUILD_PYTHON AND NOT pybind11_FOUND)
+  message(FATAL_ERROR "IBATM_BUILD_PYTHON needs pybind11 (Debian: pybind11-dev python3-dev)")
+endif()
 
 # --- flags as interface targets --------------------------------------------------------
 add_library(ibatm_warnings INTERFACE)
@@ -58,6 +80,13 @@ endif()
 # -fopenmp-simd honours `#pragma omp simd` on the kernel's sample loops without
 # linking an OpenMP runtime (threads come from TBB).
 target_compile_options(ibatm_options INTERFACE -fno-math-errno -fopenmp-simd)
+if(IBATM_BUILD_PYTHON)
+  # The module links the static libraries into a shared object: position-independent code,
+  # and no semantic interposition so that the libraries inline their own functions as the
+  # executable's position-independent build does.
+  set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(ibatm_options INTERFACE -fno-semantic-interposition)
+endif()
 if(IBATM_ENABLE_DCHECKS)
   target_compile_definitions(ibatm_options INTERFACE IBATM_ENABLE_DCHECKS=1)
 endif()
@@ -78,9 +107,15 @@ if(IBATM_BUILD_FUZZERS)
   target_link_options(ibatm_options INTERFACE -fsanitize=address,undefined)
 endif()
 
+# ibatm's modules (modules/) land beside build/ibatm, where core/module_loader.h looks.
+set(IBATM_MODULE_OUTPUT_DIR ${PROJECT_BINARY_DIR})
 add_subdirectory(core)
+add_subdirectory(modules)
 add_subdirectory(measures)
 add_subdirectory(experiments)
+if(IBATM_BUILD_PYTHON)
+  add_subdirectory(experiments/python)
+endif()
 
 # --- the installed package: `find_package(ibatm)` for measure plugins --------------------
 # ibatm exports its symbols so that plugins (core/plugin_api.h) link against the running
@@ -89,6 +124,7 @@ add_subdirectory(experiments)
 set_target_properties(ibatm PROPERTIES ENABLE_EXPORTS ON)
 include(CMakePackageConfigHelpers)
 install(TARGETS ibatm ibatm_plugin_api EXPORT ibatmTargets RUNTIME DESTINATION bin)
+install(TARGETS ibatm_oiio_module ibatm_vdb_module LIBRARY DESTINATION lib/ibatm)  # core/module_loader.h looks there
 install(DIRECTORY core measures DESTINATION include/ibatm FILES_MATCHING PATTERN "*.h")
 install(EXPORT ibatmTargets NAMESPACE ibatm:: DESTINATION lib/cmake/ibatm)
 configure_package_config_file(core/cmake/ibatmConfig.cmake.in ${PROJECT_BINARY_DIR}/ibatmConfig.cmake

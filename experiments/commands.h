@@ -17,6 +17,7 @@ int runMeasuresCommand(const Args& args);  ///< ibatm measures
 int runCompareCommand(const Args& args);   ///< ibatm compare A B [--json] [--error-map OUT]
 int runRunCommand(const Args& args);       ///< ibatm run EXPERIMENT [--set K=V]... [--only P] [--jobs N]
 int runSlurmCommand(const Args& args);     ///< ibatm slurm EXPERIMENT [--tasks N] [--submit] (cluster/)
+int runExploreCommand(const Args& args);   ///< ibatm explore CONFIG [--port N] [--host H] [--save-dir DIR]
 
 /// The top-level usage text (ibatm --help).
 std::string mainUsage();

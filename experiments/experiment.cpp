@@ -1,6 +1,7 @@
 #include "experiments/experiment.h"
 
 #include "core/render_config.h"
+#include "core/yaml_keys.h"
 
 #include <filesystem>
 #include <fstream>
@@ -30,6 +31,14 @@ YAML::Node parseText(const std::string& text, const std::string& file)
     } catch (const YAML::ParserException& e) {
         throw ConfigError({file, e.mark.line + 1, e.mark.column + 1}, "", "YAML syntax error: " + e.msg);
     }
+}
+
+/// parseText, and no key twice in one map (checked once per file, not per variant).
+YAML::Node parseChecked(const std::string& text, const std::string& file)
+{
+    YAML::Node root = parseText(text, file);
+    checkDuplicateKeys(root, file);
+    return root;
 }
 
 /// A variant's `set`: a map of dotted keys to values, located in the experiment file.
@@ -117,11 +126,15 @@ std::string jsonQuote(const std::string& s)
 const std::vector<std::string>& metricNames()
 {
     static const std::vector<std::string> names = {"mse",  "rmse",    "max_abs_error", "psnr",    "ssim",
-                                                   "ms_ssim", "flip", "mean_brightness", "coverage"};
+                                                   "ms_ssim", "flip", "mean_brightness", "coverage",
+                                                   "boundary_contrast", "flicker", "flicker_raw"};
     return names;
 }
 
-bool metricNeedsReference(const std::string& name) { return name != "mean_brightness" && name != "coverage"; }
+bool metricNeedsReference(const std::string& name)
+{
+    return name != "mean_brightness" && name != "coverage" && name != "flicker" && name != "flicker_raw";
+}
 
 std::string yamlToJson(const YAML::Node& node)
 {
@@ -191,7 +204,7 @@ ExperimentSpec loadExperiment(const std::string& path)
     spec.file = path;
     const std::string text = readText(path, "experiment file");
     spec.text = text;
-    YAML::Node root = parseText(text, path);
+    YAML::Node root = parseChecked(text, path);
     if (!root.IsMap()) throw ConfigError({path, 1, 1}, "", "an experiment file must be a map");
     auto origin = std::make_shared<ConfigOrigin>();
     origin->file = path;
@@ -213,7 +226,7 @@ ExperimentSpec loadExperiment(const std::string& path)
         spec.baseFile = (p.is_absolute() || expDir.empty() ? p : fs::path(expDir) / p).lexically_normal().string();
         if (!fs::exists(spec.baseFile)) throw d.error("base", "\"" + base.Scalar() + "\": no such file");
         spec.baseText = readText(spec.baseFile, "base config");
-        const YAML::Node b = parseText(spec.baseText, spec.baseFile);
+        const YAML::Node b = parseChecked(spec.baseText, spec.baseFile);
         if (!b.IsMap()) throw ConfigError({spec.baseFile, 1, 1}, "", "a render config must be a map of sections");
     } else if (base.IsMap()) {
         spec.baseInline = true;
@@ -244,6 +257,10 @@ ExperimentSpec loadExperiment(const std::string& path)
             if (!near.empty()) msg += "; did you mean \"" + near + "\"?";
             throw d.error("metrics", msg + " Expected some of " + joinNames(metricNames()));
         }
+    if (d.has("sequence")) spec.sequence = readSequence(d.child("sequence"));
+    for (const char* m : {"flicker", "flicker_raw"})
+        if (std::count(spec.metrics.begin(), spec.metrics.end(), m) && !spec.sequence.enabled)
+            throw d.error("metrics", std::string(m) + " needs a sequence: {key: ...} (the frames to compare)");
     spec.compareHdr = d.getChoice("compare", "display", {"display", "hdr"}) == "hdr";
     spec.montage = readMontage(d.child("montage"), spec.title);
     d.markRead("plots");
@@ -277,7 +294,7 @@ ExperimentSpec loadExperiment(const std::string& path)
     } else {
         d.markRead("variants");
     }
-    const std::vector<SweepPoint> points = expandSweep(d);
+    const std::vector<SweepPoint> points = expandSweep(d, "sweep", std::max<size_t>(1, named.size()));
 
     std::vector<VariantSpec> variants;
     const auto add = [&](VariantSpec v) {

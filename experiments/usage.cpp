@@ -12,6 +12,7 @@ Usage:
   ibatm run EXPERIMENT.yaml [--set KEY=VALUE]... [--only PATTERN] [--jobs N] [--data-root DIR]
             [--shard I/N | --shard slurm]
   ibatm slurm EXPERIMENT.yaml [--tasks N] [--partition P] [--time T] [--cpus C] [--submit]
+  ibatm explore CONFIG.yaml [--port N] [--host H] [--save-dir DIR]
   ibatm measures
   ibatm --help | ibatm COMMAND --help
 
@@ -21,6 +22,7 @@ Commands:
   run        render an experiment's variants into results/<experiment>/ (resumable;
              --shard: one share of them, for many processes or machines)
   slurm      write (and submit) a Slurm job array over an experiment's shards
+  explore    serve a page to explore a config's volume with sliders (paper §6)
   measures   list the registered importance measures
 
 Exit codes:

@@ -6,12 +6,17 @@ set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config
   libopenvdb-dev libboost-iostreams-dev libtbb-dev
-  libopenimageio-dev openimageio-tools
+  libopenexr-dev libpng-dev   # EXR and PNG, written and read directly (core/exr_io.h, png_io.h)
+  libopenimageio-dev openimageio-tools   # other formats and montage text, loaded on demand (modules/oiio)
   libyaml-cpp-dev libeigen3-dev zlib1g-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-skimage python3-matplotlib python3-openimageio
+  pybind11-dev python3-dev python3-pybind11 python3-pytest   # the Python module and its tests
   fonts-dejavu-core   # montage captions: OpenImageIO's render_text needs a TrueType font
   slurm-wlm munge     # the slurm tests start a one-node cluster of their own (tests/slurm/)
+  ffmpeg              # turntable videos and GIF previews (experiments/claims/sequence_report.h)
+  libcpp-httplib-dev nlohmann-json3-dev            # ibatm explore: its HTTP server and JSON
+  chromium chromium-driver python3-selenium        # tests/browser: the explorer page in headless Chromium
 )
 
 missing=()

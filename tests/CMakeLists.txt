@@ -8,7 +8,10 @@ function(ibatm_test_suite name folder label)
     return()
   endif()
   add_executable(${name} ${srcs})
-  target_link_libraries(${name} PRIVATE ibatm_experiments GTest::gtest GTest::gtest_main ibatm_warnings)
+  # The VDB code linked in (not loaded from libibatm_vdb.so): the tests write and read
+  # .vdb files with OpenVDB themselves.
+  target_link_libraries(${name} PRIVATE ibatm_experiments ibatm_vdb_objects GTest::gtest GTest::gtest_main
+    ibatm_warnings)
   target_include_directories(${name} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
   target_compile_definitions(${name} PRIVATE
     IBATM_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IBATM_BINARY_DIR="${PROJECT_BINARY_DIR}")
@@ -20,6 +23,8 @@ ibatm_test_suite(ibatm_analytic_tests analytic analytic)
 ibatm_test_suite(ibatm_property_tests property property)
 ibatm_test_suite(ibatm_regression_tests regression regression)
 ibatm_test_suite(ibatm_stress_tests stress stress)
+# The paper's claims: the head phantom, boundary contrast, flicker (tests/claims/).
+ibatm_test_suite(ibatm_claims_tests claims claims)
 # Bad input end to end through the binary (tests/cli/): needs ibatm built first.
 ibatm_test_suite(ibatm_cli_tests cli cli)
 add_dependencies(ibatm_cli_tests ibatm)
@@ -74,5 +79,38 @@ if(IBATM_SYSTEM_PYTHON)
               --ibatm $<TARGET_FILE:ibatm> --experiment ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep40.yaml)
     set_tests_properties(slurm.${scenario} PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300
                          RESOURCE_LOCK slurm_cluster)
+  endforeach()
+endif()
+
+# A tiny turntable through `ibatm run` (tests/claims/): videos, GIF previews, flicker.
+if(IBATM_SYSTEM_PYTHON)
+  add_test(NAME claims.turntable_tiny
+    COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/claims/check_turntable.py
+            $<TARGET_FILE:ibatm> ${CMAKE_CURRENT_BINARY_DIR}/claims_work)
+  set_tests_properties(claims.turntable_tiny PROPERTIES LABELS claims TIMEOUT 300)
+endif()
+
+# `ibatm explore`: its HTTP API (label explorer) and its page in headless Chromium
+# (label browser; skipped when Chromium or Selenium is missing).
+if(IBATM_SYSTEM_PYTHON)
+  add_test(NAME explorer.api
+    COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/explorer/api_test.py $<TARGET_FILE:ibatm>)
+  set_tests_properties(explorer.api PROPERTIES LABELS explorer TIMEOUT 300)
+  add_test(NAME browser.explorer_page
+    COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/browser/explorer_browser_test.py $<TARGET_FILE:ibatm>)
+  set_tests_properties(browser.explorer_page PROPERTIES LABELS browser TIMEOUT 300)
+endif()
+
+# The Python module (experiments/python/): pytest over the package assembled in
+# <build>/python, one ctest per test file; the files compare with the ibatm executable.
+if(IBATM_BUILD_PYTHON)
+  file(GLOB python_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/python/test_*.py)
+  foreach(test_file ${python_tests})
+    get_filename_component(test_name ${test_file} NAME_WE)
+    string(REGEX REPLACE "^test_" "" test_name ${test_name})
+    add_test(NAME python.${test_name}
+      COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
+    set_tests_properties(python.${test_name} PROPERTIES LABELS python TIMEOUT 600
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;IBATM_EXE=$<TARGET_FILE:ibatm>;IBATM_SOURCE_DIR=${PROJECT_SOURCE_DIR};IBATM_BINARY_DIR=${PROJECT_BINARY_DIR};IBATM_CMAKE=${CMAKE_COMMAND}")
   endforeach()
 endif()

@@ -10,6 +10,7 @@
 
 #include "experiments/cluster/shard.h"
 #include "experiments/json_writer.h"
+#include "experiments/run/run_record.h"  // RecordOrigin
 
 #include <string>
 #include <vector>
@@ -18,11 +19,6 @@ namespace ibatm {
 
 /// This machine's name (gethostname), "" where unknown.
 std::string hostName();
-
-/// The record's origin: the host and shard ("I/N", "" for a plain run) that rendered it.
-struct RecordOrigin {
-    std::string host, shard;
-};
 
 struct ShardRunCounts {
     int assigned = 0, rendered = 0, copied = 0, skipped = 0, failed = 0;

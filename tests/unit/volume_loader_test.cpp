@@ -2,7 +2,7 @@
 #include "core/checksum.h"
 #include "core/errors.h"
 #include "core/param_dict.h"
-#include "core/vdb_field.h"
+#include "core/openvdb_field.h"
 #include "core/volume.h"
 
 #include "tests/unit/volume_test_util.h"
@@ -13,6 +13,8 @@
 
 namespace ibatm {
 namespace {
+
+std::vector<float> floats(const VoxelArray& v) { return {v.begin(), v.end()}; }
 
 using test::contains;
 using test::encode;
@@ -50,7 +52,7 @@ TEST_F(VolumeLoaderTest, RawFileWithAllKeys)
     EXPECT_EQ(vol.geometry().dims, (std::array<int64_t, 3>{2, 2, 1}));
     EXPECT_EQ(vol.geometry().spacing, (std::array<double, 3>{0.5, 2, 1}));
     EXPECT_EQ(vol.geometry().origin, (std::array<double, 3>{1, 2, 3}));
-    EXPECT_EQ(std::vector<float>(vol.dense->values().begin(), vol.dense->values().end()), (std::vector<float>{0, 0, 0.5f, 1}));
+    EXPECT_EQ(floats(vol.dense->normalisedValues()), (std::vector<float>{0, 0, 0.5f, 1}));
     const VolumeStats& st = vol.stats();
     EXPECT_FALSE(st.windowFromData);
     EXPECT_EQ(st.dataMax, 400.0);
@@ -108,6 +110,27 @@ TEST_F(VolumeLoaderTest, CommonKeysAreValidated)
     EXPECT_TRUE(contains(configError("{" + base + "colour: red}"), "volume.colour"));  // unknown key
 }
 
+TEST_F(VolumeLoaderTest, GradientLayoutAndMemoryBudget)
+{
+    const uint64_t gib = uint64_t(1) << 30;
+    Volume vol = load("{generator: sphere, size: 5, radius: 1, gradients: stencil, memory_budget: 2GiB}");
+    EXPECT_EQ(vol.dense->gradientPolicy().choice, GradientPolicy::Choice::Stencil);
+    EXPECT_EQ(vol.dense->gradientPolicy().budgetBytes, 2 * gib);
+    vol = load("{generator: sphere, size: 5, radius: 1}");
+    EXPECT_EQ(vol.dense->gradientPolicy().choice, GradientPolicy::Choice::Auto);
+    EXPECT_EQ(vol.dense->gradientPolicy().budgetBytes, 0u);  // defaultMemoryBudget()
+    EXPECT_EQ(parseMemorySize("512MiB", gib), uint64_t(512) << 20);
+    EXPECT_EQ(parseMemorySize("1000", gib), 1000u);
+    EXPECT_EQ(parseMemorySize("25%", 4 * gib), gib);
+    EXPECT_EQ(parseMemorySize("1.5G", gib), 3 * gib / 2);
+    for (const char* bad : {"lots", "-1GiB", "0", "12 parsecs", ""}) EXPECT_FALSE(parseMemorySize(bad, gib)) << bad;
+    std::string msg = configError("{generator: sphere, size: 5, radius: 1, memory_budget: lots}");
+    EXPECT_TRUE(contains(msg, "cfg.yaml")) << msg;
+    EXPECT_TRUE(contains(msg, "volume.memory_budget")) << msg;
+    msg = configError("{generator: sphere, size: 5, radius: 1, gradients: fast}");
+    EXPECT_TRUE(contains(msg, "volume.gradients")) << msg;
+}
+
 TEST_F(VolumeLoaderTest, SourceChoiceAndExtensions)
 {
     EXPECT_TRUE(contains(configError("{}"), "volume.path"));
@@ -135,7 +158,7 @@ TEST_F(VolumeLoaderTest, GeneratorsLoadWithConfigSpacing)
     ASSERT_TRUE(vol.dense);
     EXPECT_EQ(vol.geometry().dims, (std::array<int64_t, 3>{5, 5, 5}));
     EXPECT_EQ(vol.geometry().spacing, (std::array<double, 3>{1, 2, 3}));
-    EXPECT_NEAR(vol.dense->values()[vol.dense->raw().linearIndex(2, 2, 2)], 1.0, kValueTolerance);
+    EXPECT_NEAR(vol.dense->normalisedValue(vol.dense->raw().linearIndex(2, 2, 2)), 1.0, kValueTolerance);
     EXPECT_TRUE(vol.stats().checksum.empty());
     EXPECT_TRUE(contains(vol.stats().source, "generator sphere 5x5x5")) << vol.stats().source;
     // The resolved config states the geometry in use.
@@ -151,7 +174,7 @@ TEST_F(VolumeLoaderTest, NrrdSpacingCanBeOverridden)
     mDir.write("v.nrrd", bytes);
     Volume vol = load("{path: v.nrrd}");
     EXPECT_EQ(vol.geometry().spacing, (std::array<double, 3>{3, 4, 5}));
-    EXPECT_EQ(std::vector<float>(vol.dense->values().begin(), vol.dense->values().end()), (std::vector<float>{0, 1}));
+    EXPECT_EQ(floats(vol.dense->normalisedValues()), (std::vector<float>{0, 1}));
     vol = load("{path: v.nrrd, spacing: [1, 1, 1]}");
     EXPECT_EQ(vol.geometry().spacing, (std::array<double, 3>{1, 1, 1}));
     vol.computeGradients();

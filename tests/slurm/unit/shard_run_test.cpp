@@ -64,12 +64,13 @@ protected:
         o.out = &mLog;
         return runExperiment(o);
     }
-    /// metrics.csv without the render_ms column.
+    /// metrics.csv without the columns of times and of the batch's id in the run that
+    /// rendered it (batch_size stays: a shard keeps a shared walk together).
     std::vector<std::string> table(const std::string& out) const
     {
         std::ifstream in(mDir / out / "shards" / "metrics.csv");
         std::vector<std::string> lines;
-        int timeColumn = -1;
+        std::vector<size_t> dropped;  // column indices, descending
         for (std::string l; std::getline(in, l);) {
             std::vector<std::string> f(1);
             bool quoted = false;
@@ -78,8 +79,11 @@ protected:
                 if (c == ',' && !quoted) f.emplace_back();
                 else f.back() += c;
             }
-            if (timeColumn < 0) timeColumn = int(std::find(f.begin(), f.end(), "render_ms") - f.begin());
-            if (timeColumn < int(f.size())) f.erase(f.begin() + timeColumn);
+            if (lines.empty())
+                for (size_t c = f.size(); c-- > 0;)
+                    if (f[c] == "render_ms" || f[c] == "batch" || f[c] == "batch_ms") dropped.push_back(c);
+            for (const size_t c : dropped)
+                if (c < f.size()) f.erase(f.begin() + std::ptrdiff_t(c));
             std::string row;
             for (const auto& c : f) row += c + ",";
             lines.push_back(row);

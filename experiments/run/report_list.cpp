@@ -1,0 +1,16 @@
+// The reports of every run, in the order they are written.
+#include "experiments/run/report.h"
+
+namespace ibatm {
+
+std::vector<Report> standardReports()
+{
+    return {{"sequences", writeSequencesReport},
+            {"metrics.csv", writeMetricsCsv},
+            {"montage", writeMontageReport},
+            {"plots", writePlotsReport},
+            {"provenance", writeProvenanceReport},
+            {"index.html", writeHtmlReport}};
+}
+
+}  // namespace ibatm
