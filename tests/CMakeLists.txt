@@ -73,10 +73,14 @@ ibatm_test_suite(ibatm_cluster_tests slurm/unit unit)
 # folder and stopped by each test: a 4-task array against one process, and a killed task
 # resubmitted. Skipped, with the reason, where the daemons cannot start.
 if(IBATM_SYSTEM_PYTHON)
-  foreach(scenario array resubmit)
+  # resubmit: renders of 20 steps, so that a shard's records land walk after walk.
+  foreach(scenario_experiment array:sweep40 resubmit:sweep_steps)
+    string(REPLACE ":" ";" pair ${scenario_experiment})
+    list(GET pair 0 scenario)
+    list(GET pair 1 experiment)
     add_test(NAME slurm.${scenario}
       COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.py ${scenario}
-              --ibatm $<TARGET_FILE:ibatm> --experiment ${CMAKE_CURRENT_SOURCE_DIR}/slurm/sweep40.yaml)
+              --ibatm $<TARGET_FILE:ibatm> --experiment ${CMAKE_CURRENT_SOURCE_DIR}/slurm/${experiment}.yaml)
     set_tests_properties(slurm.${scenario} PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300
                          RESOURCE_LOCK slurm_cluster)
   endforeach()

@@ -27,14 +27,23 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from slurm_cluster import SKIP, ClusterUnavailable, SlurmCluster  # noqa: E402
 
 TASKS = 4
-# Columns that say when or where, not what: left out of the comparison.
-IGNORED = {"render_ms", "host", "shard"}
+# Columns that say when, where or in which walk (a batch's id and size, and the samples its
+# shared walk evaluated), not what: left out of the comparison.
+IGNORED = {"render_ms", "batch", "batch_size", "batch_ms", "samples", "host", "shard"}
 
 
 def table(path):
     with open(path, newline="") as f:
         rows = list(csv.DictReader(f))
     return [{k: v for k, v in r.items() if k not in IGNORED and not k.endswith("_ms")} for r in rows]
+
+
+def first_difference(got, want):
+    """The first row and columns where two tables differ, for the failure message."""
+    for g, w in zip(got, want):
+        if g != w:
+            return {k: (g.get(k), w.get(k)) for k in set(g) | set(w) if g.get(k) != w.get(k)}
+    return f"{len(got)} rows against {len(want)}"
 
 
 def check(cond, what):
@@ -87,7 +96,7 @@ def test_array(cluster, ibatm, experiment, work, extra):
     t_single = time.time() - t0
     rows = len(want)
     check(rows == 40 or not experiment.endswith("sweep40.yaml"), f"the single run has {rows} rows, not 40")
-    check(got == want, "the array's metrics.csv differs from the single process's")
+    check(got == want, f"the array's metrics.csv differs from the single process's: {first_difference(got, want)}")
     with open(os.path.join(exp_dir, "provenance.json")) as f:
         prov = json.load(f)
     check(prov["renders"]["rendered"] == 0 and prov["renders"]["skipped"] == rows,
@@ -105,8 +114,7 @@ def test_array(cluster, ibatm, experiment, work, extra):
 
 
 def test_resubmit(cluster, ibatm, experiment, work, extra):
-    # Heavier renders (a 0.1-voxel step), so that a task can be stopped midway.
-    extra = extra + ["--set", "sampling.step=0.1"]
+    # The experiment (sweep_steps.yaml) is many walks, so that a task can be stopped midway.
     out = os.path.join(work, "cluster")
     exp_dir = os.path.join(out, experiment_name(experiment))
     victim = 1
@@ -171,7 +179,7 @@ def test_resubmit(cluster, ibatm, experiment, work, extra):
     got, want = table(os.path.join(exp_dir, "metrics.csv")), single_process_table(ibatm, experiment, work, extra)
     names = [r["name"] for r in got]
     check(len(names) == len(want) and len(set(names)) == len(want), f"{len(names)} rows, {len(set(names))} names")
-    check(got == want, "the table differs from one process's")
+    check(got == want, f"the table differs from one process's: {first_difference(got, want)}")
     check(len(records_of(exp_dir)) == len(want), "not every variant has its record")
     print(f"resubmitted as {again_id}: kept {rep['skipped']}, rendered {rep['rendered']}; "
           f"collect {collect2_id}: {len(want)} rows, as one process's")

@@ -64,8 +64,8 @@ protected:
         o.out = &mLog;
         return runExperiment(o);
     }
-    /// metrics.csv without the columns of times and of the batch's id in the run that
-    /// rendered it (batch_size stays: a shard keeps a shared walk together).
+    /// metrics.csv without the columns of times and of the batch of the run that rendered
+    /// it (its id and size: a walk larger than a shard's share is cut between shards).
     std::vector<std::string> table(const std::string& out) const
     {
         std::ifstream in(mDir / out / "shards" / "metrics.csv");
@@ -81,7 +81,7 @@ protected:
             }
             if (lines.empty())
                 for (size_t c = f.size(); c-- > 0;)
-                    if (f[c] == "render_ms" || f[c] == "batch" || f[c] == "batch_ms") dropped.push_back(c);
+                    if (f[c] == "render_ms" || f[c] == "batch" || f[c] == "batch_size" || f[c] == "batch_ms") dropped.push_back(c);
             for (const size_t c : dropped)
                 if (c < f.size()) f.erase(f.begin() + std::ptrdiff_t(c));
             std::string row;
