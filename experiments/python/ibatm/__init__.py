@@ -14,10 +14,17 @@ also its file, line, column and key).
 """
 
 import os
+import sys
+
+# Global symbols: ibatm's own modules (core/module_loader.h: OpenVDB, OpenImageIO), loaded
+# on first use, bind to the core that the extension holds, as they do to the executable's.
+_flags = sys.getdlopenflags()
+sys.setdlopenflags(_flags | os.RTLD_GLOBAL)
+from . import _ibatm  # noqa: E402
+sys.setdlopenflags(_flags)
 
 from ._ibatm import (ConfigError, Error, IoError, Segment, UsageError, ValueError,  # noqa: F401
                      read_image, tonemap, write_image)
-from . import _ibatm
 
 __all__ = ["Volume", "render", "render_batch", "measures", "compare", "run", "register_measure",
            "read_image", "write_image", "tonemap", "RenderResult", "Segment",
