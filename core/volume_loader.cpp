@@ -4,6 +4,7 @@
 #include "core/errors.h"
 #include "core/generators.h"
 #include "core/macro_grid.h"
+#include "core/memory_limit.h"
 #include "core/nrrd_reader.h"
 #include "core/param_dict.h"
 #include "core/raw_reader.h"
@@ -11,7 +12,9 @@
 #include "core/volume.h"
 
 #include <algorithm>
+#include <cmath>
 #include <cctype>
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -48,6 +51,31 @@ void Volume::buildMacroGrid()
     if (macro && (mMacroHasGradients || !hasGradients())) return;
     macro = dense ? std::make_shared<const MacroGrid>(*dense) : vdb->macroGrid();
     mMacroHasGradients = hasGradients();
+}
+
+std::optional<uint64_t> parseMemorySize(const std::string& text, uint64_t physical)
+{
+    size_t used = 0;
+    double x = 0;
+    try {
+        x = std::stod(text, &used);
+    } catch (const std::exception&) {
+        return std::nullopt;
+    }
+    std::string unit = text.substr(used);
+    unit.erase(0, unit.find_first_not_of(' '));
+    double scale = 0;
+    if (unit.empty() || unit == "B") scale = 1;
+    else if (unit == "%") scale = double(physical) / 100.0;
+    else {
+        static const std::pair<const char*, int> kUnits[] = {{"KiB", 10}, {"MiB", 20}, {"GiB", 30}, {"TiB", 40},
+                                                             {"K", 10},   {"M", 20},   {"G", 30},   {"T", 40}};
+        for (const auto& [name, shift] : kUnits)
+            if (unit == name) scale = std::ldexp(1.0, shift);
+    }
+    const double bytes = x * scale;
+    if (!(scale > 0) || !(bytes >= 1) || !(bytes < 1.8e19)) return std::nullopt;
+    return uint64_t(bytes);
 }
 
 namespace {
@@ -100,6 +128,8 @@ void rejectForeignKeys(ParamDict& v, Format format, const std::string& generator
         {"header_bytes", true, false, false, false, "raw files only"},
         {"grid", false, false, true, false, ".vdb files only"},
         {"size", false, false, false, true, "generators only"},
+        {"gradients", true, true, false, true, "dense volumes only (raw, NRRD, generators)"},
+        {"memory_budget", true, true, false, true, "dense volumes only (raw, NRRD, generators)"},
     };
     for (const auto& r : kRules) {
         const bool ok = format == Format::Raw ? r.raw
@@ -125,6 +155,58 @@ std::string lowercase(std::string s)
 {
     std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return char(std::tolower(c)); });
     return s;
+}
+
+/// `volume.gradients` and `volume.memory_budget`: how a dense volume's gradients are laid out.
+GradientPolicy readGradientPolicy(ParamDict& v)
+{
+    GradientPolicy p;
+    const std::string layout = v.getChoice("gradients", "auto", {"auto", "packed", "stencil"});
+    p.choice = layout == "packed"    ? GradientPolicy::Choice::Packed
+               : layout == "stencil" ? GradientPolicy::Choice::Stencil
+                                     : GradientPolicy::Choice::Auto;
+    if (v.has("memory_budget")) {
+        const std::string text = v.getString("memory_budget", "");
+        const auto bytes = parseMemorySize(text, defaultMemoryBudget() * 2);
+        if (!bytes)
+            throw v.error("memory_budget", "\"" + text +
+                                               "\" is not a memory size: expected bytes, or a positive number with "
+                                               "KiB, MiB, GiB or TiB, or a percentage of physical memory (\"40%\")");
+        p.budgetBytes = *bytes;
+    }
+    return p;
+}
+
+/// "6.4e+10" for messages.
+std::string voxelCountText(double v)
+{
+    char buf[32];
+    std::snprintf(buf, sizeof buf, "%.4g", v);
+    return buf;
+}
+
+/// Refuses a generator's size whose voxels cannot fit in memory, before generating
+/// them: the float voxels and the sampler's copy, at least 8 bytes each. Only what the
+/// key says is read here (the generator reads and records it).
+void requireGeneratedFits(ParamDict& v)
+{
+    const std::string key = v.has("dims") ? "dims" : v.has("size") ? "size" : "";
+    if (key.empty()) return;
+    const YAML::Node n = v.node()[key];
+    double voxels = 1;
+    try {
+        if (n.IsSequence())
+            for (const auto& d : n) voxels *= d.as<double>();
+        else
+            voxels = std::pow(n.as<double>(), 3);
+    } catch (const YAML::Exception&) {
+        return;  // not numbers: the generator names the key
+    }
+    constexpr double kBytesPerVoxel = 8;
+    const double limit = double(memoryLimitBytes());
+    if (voxels * kBytesPerVoxel > limit)
+        throw v.error(key, voxelCountText(voxels) + " voxels need at least " + formatBytes(voxels * kBytesPerVoxel) +
+                               ", more than the " + formatBytes(limit) + " this process may use");
 }
 
 }  // namespace
@@ -178,6 +260,7 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
         std::string source = path;
         std::vector<std::string> files{path};
         if (format == Format::Generator) {
+            requireGeneratedFits(v);
             grid = generateVolume(generator, v, source);
             files.clear();
         } else if (format == Format::Raw) {
@@ -194,9 +277,11 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
             const int header = v.getInt("header_bytes", 0);
             if (header < 0) throw v.error("header_bytes", "must be >= 0");
             layout.headerBytes = uint64_t(header);
-            grid = readRawFile(path, layout);
+            // Read, not mapped: a file's page-cache pages are 4 KiB, and sampling them
+            // rendered 2.5× slower than owned huge pages (results/bench/memory.md).
+            grid = readRawFile(path, layout, FileAccess::Read);
         } else {
-            NrrdVolume nrrd = readNrrd(path);
+            NrrdVolume nrrd = readNrrd(path, FileAccess::Read);
             grid = std::move(nrrd.grid);
             files = nrrd.files;
             if (!nrrd.note.empty()) source += " (" + nrrd.note + ")";
@@ -204,6 +289,7 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
         if (spacing) grid.spacing = *spacing;
         if (origin) grid.origin = *origin;
         vol.dense = std::make_shared<DenseField>(std::make_shared<const RawGrid>(std::move(grid)), window);
+        vol.dense->setGradientPolicy(readGradientPolicy(v));
         vol.dense->setSource(source, files.empty() ? std::string() : checksumFiles(files));
     }
 
