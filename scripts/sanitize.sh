@@ -17,4 +17,6 @@ export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1:strict_string_checks=1:detec
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 cd build-asan
 # The numpy reference test runs the binary hundreds of times; the C++ suites cover it.
-ctest -j "${IBATM_JOBS:-$(nproc)}" --output-on-failure --timeout 1800 -LE reference "$@"
+# The Python-driven suites (the explorer's HTTP and browser tests, the Python module,
+# which is not built here, and the Slurm cluster) run in the main build only.
+ctest -j "${IBATM_JOBS:-$(nproc)}" --output-on-failure --timeout 1800 -LE "reference|browser|explorer|python|slurm" "$@"
