@@ -325,6 +325,9 @@ bool sharesWalk(const RenderSettings& a, const RenderSettings& b)
     if (a.skipping != b.skipping) return false;
     if (!sameCamera(a.camera, b.camera) || !sameSampling(a.sampling, b.sampling)) return false;
     if (!sameShading(a.shading, b.shading)) return false;
+    // A render that needs gradients samples s from the packed layout, one that does not
+    // from the native voxels; the two agree to ulps only, so they do not share samples.
+    if ((requiredInputs(a) & kNeedGradient) != (requiredInputs(b) & kNeedGradient)) return false;
     // mida never skips: with skipping on, a walk shared with dvr or ibatm would cost them theirs.
     const bool midaA = a.compositing.mode == Mode::Mida, midaB = b.compositing.mode == Mode::Mida;
     return midaA == midaB || !a.skipping;

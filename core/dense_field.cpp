@@ -51,7 +51,12 @@ DenseField::DenseField(std::shared_ptr<const RawGrid> raw, std::optional<std::ar
     }
 
     // --- what the fast path samples ------------------------------------------------------
-    if (mRaw->type == VoxelType::Float64) {
+    // The kernel shifts each voxel by the window's float lo; a window that float cannot
+    // hold exactly (a user's [-1000.3, 500]) would shift it by the rounding, up to 1e-5 of
+    // s on narrow windows of large values, so such volumes are normalised at load instead.
+    const bool floatWindow = double(float(mStats.windowLo)) == mStats.windowLo &&
+                             double(float(mStats.windowHi)) == mStats.windowHi;
+    if (mRaw->type == VoxelType::Float64 || !floatWindow) {
         mConverted = normalisedValues();
         mSampled = {mConverted.data(), VoxelType::Float32, 0.0f, 1.0f, 1.0f};
     } else {

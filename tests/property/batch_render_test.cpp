@@ -11,6 +11,7 @@
 #include <cmath>
 #include <limits>
 #include <random>
+#include <set>
 
 namespace ibatm {
 namespace {
@@ -155,8 +156,10 @@ TEST(BatchRender, EveryBatchedImageEqualsItsSeparateRender)
         std::vector<BatchWalk> walks;
         const std::vector<RenderResult> together = renderBatch(vol, batch, &walks);
         ASSERT_EQ(together.size(), batch.size());
-        // One walk for the whole batch: every member shares it.
-        EXPECT_EQ(walks.size(), 1u) << "seed " << seed;
+        // One walk for the members that need gradients, one for those that do not.
+        std::set<bool> needs;
+        for (const auto& m : batch) needs.insert((requiredInputs(m) & kNeedGradient) != 0);
+        EXPECT_EQ(walks.size(), needs.size()) << "seed " << seed;
         for (size_t j = 0; j < batch.size(); ++j) {
             const RenderResult alone = render(vol, batch[j]);
             const RenderResult& r = together[j];

@@ -46,7 +46,12 @@ TEST(SharesWalk, CompositingClassificationAndBitNeutralKeysShare)
     // Classification: each render is classified with its own transfer function.
     EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.transfer.opacityScale = 0.5; }));
     EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.transfer.intensityLo = 0.1; }));
-    EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.transfer.gradientHi = 0.9; }));
+    // A gradient threshold or measure makes the render sample s from the packed layout,
+    // which agrees with the native voxels' s to ulps only: no shared walk with one that does not.
+    EXPECT_FALSE(sharesAfter([](RenderSettings& s) { s.transfer.gradientHi = 0.9; }));
+    EXPECT_FALSE(sharesAfter([&](RenderSettings& s) {
+        s.compositing.measures.push_back({builtinMeasureRegistry().create("max_gradient", none), 1.0});
+    }));
     EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.transfer.points = {{0, 0, 0, 0, 0}, {1, 1, 0, 0, 1}}; }));
     // Shading parameters do not matter while shading is off.
     EXPECT_TRUE(sharesAfter([](RenderSettings& s) { s.shading.ambient = 0.9; }));

@@ -38,6 +38,8 @@ py::dict statsDict(const RenderStats& s, double loadMs)
     d["rays"] = s.rays;
     d["samples_nominal"] = s.samplesNominal;
     d["samples_evaluated"] = s.samplesEvaluated;
+    d["gradient_layout"] = s.gradientLayout;
+    d["volume_bytes"] = s.volumeBytes;
     return d;
 }
 
