@@ -135,14 +135,17 @@ TEST_P(NativeSampler, SimdPortableAndFloatValuePathsAgree)
                     const float step[3] = {0, 0, 0};
                     float one = 0;
                     sampler.values(pos, step, 1, &one);
-                    // values() (volumes past 2^31 voxels) interpolates in its own order: ulps apart.
-                    ASSERT_NEAR(one, portable[b], 4e-6) << "values(), lane " << r << " sample " << i;
+                    // values() (volumes past 2^31 voxels) gets the position as this test computes it,
+                    // which may round differently (an ulp of a coordinate near 60 is 4e-6 of a voxel,
+                    // and s of this random volume changes by up to 1 per voxel).
+                    ASSERT_NEAR(one, portable[b], 1e-5) << "values(), lane " << r << " sample " << i;
                     worst = std::max(worst, std::abs(double(portable[b]) - double(floatValuesPath(field, s, l, r, i))));
                 }
         }
-        // Native voxels are shifted and interpolated in their own units, then scaled:
-        // 16-bit values agree with the normalised float path to a few 1e-6 (measured 3.8e-6).
-        EXPECT_LT(worst, 5e-6) << voxelTypeName(type) << (narrow ? " narrow window" : "");
+        // Native voxels are shifted and interpolated in their own units, then scaled; and this
+        // test's own float path rounds positions its own way (see values() above): on these
+        // random volumes the two agree to 7.6e-6 (renders of real volumes: 4.2e-7).
+        EXPECT_LT(worst, 1e-5) << voxelTypeName(type) << (narrow ? " narrow window" : "");
     }
 }
 
@@ -179,7 +182,7 @@ TEST_P(NativeSampler, StencilGradientsMeetThePackedOnes)
                 ss.valuesAndGradients(pos, step, 1, &one[0], &one[1], &one[2], &one[3]);
                 const float lanes[4] = {s1[b], x1[b], y1[b], z1[b]};
                 for (int c = 0; c < 4; ++c)
-                    ASSERT_NEAR(one[c], lanes[c], 4e-6) << "per-sample path, lane " << r << " sample " << i;
+                    ASSERT_NEAR(one[c], lanes[c], 1e-5) << "per-sample path, lane " << r << " sample " << i;
                 worst = std::max({worst, std::abs(double(x1[b]) - x0[b]), std::abs(double(y1[b]) - y0[b]),
                                   std::abs(double(z1[b]) - z0[b]), std::abs(double(s1[b]) - s0[b])});
             }
