@@ -81,8 +81,9 @@ if(IBATM_SYSTEM_PYTHON)
     add_test(NAME slurm.${scenario}
       COMMAND ${IBATM_SYSTEM_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/slurm/slurm_test.py ${scenario}
               --ibatm $<TARGET_FILE:ibatm> --experiment ${CMAKE_CURRENT_SOURCE_DIR}/slurm/${experiment}.yaml)
+    # Alone: its kill-midway scenario times a task against its records, which other tests slow.
     set_tests_properties(slurm.${scenario} PROPERTIES LABELS slurm SKIP_RETURN_CODE 77 TIMEOUT 300
-                         RESOURCE_LOCK slurm_cluster)
+                         RESOURCE_LOCK slurm_cluster RUN_SERIAL TRUE)
   endforeach()
 endif()
 
