@@ -3,7 +3,7 @@
 ///
 /// Every generator samples a function node-centred over [-1, 1]^3: voxel i of an axis
 /// with n voxels sits at x_i = -1 + 2 i / (n - 1) (x = 0 when n = 1), the convention of
-/// Marschner & Lobb and of /work/shared/peers/gen_ml.py. The result is a float32
+/// Marschner & Lobb and of ../shared/peers/gen_ml.py. The result is a float32
 /// RawGrid with spacing 1 and origin 0, so it goes through exactly the same
 /// normalisation as a file. Generation is a pure function of (i, j, k) and the
 /// parameters, so it is parallel and yet identical on every machine and thread count.

@@ -58,10 +58,10 @@ private:
     ExplorerSession& mSession;
     ServerOptions mOptions;
     SaveFolder mFolder;
-    nlohmann::json mInfo;   ///< the session's info(), made once
+    nlohmann::json mInfo;   ///< info() of the loaded volume and registry, made once
     RenderGate mGate;
     RenderGate mThumbGate;  ///< thumbnails: superseded by any frame or newer thumbnails
-    std::mutex mRenderLock; ///< one render at a time: the session's volume is shared
+    std::mutex mRenderLock; ///< one render at a time: the loaded volume is shared
     std::mutex mWriteLock;  ///< one write into the save folder at a time
     std::unique_ptr<httplib::Server> mHttp;
 };

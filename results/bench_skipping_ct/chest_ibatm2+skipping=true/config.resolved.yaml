@@ -1,6 +1,6 @@
 # chest_ibatm2+skipping=true of bench_skipping_ct, config hash fnv1a64:a200cbed848b8a75
 volume:
-  path: /work/shared/data/lidc2_chest_ct_256x256x133_uint8.nhdr
+  path: ../shared/data/lidc2_chest_ct_256x256x133_uint8.nhdr
   spacing: [1.40625, 1.40625, 2.5]
   origin: [0, 0, 0]
 camera:

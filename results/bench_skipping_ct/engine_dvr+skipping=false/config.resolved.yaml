@@ -1,6 +1,6 @@
 # engine_dvr+skipping=false of bench_skipping_ct, config hash fnv1a64:1f08f7b3f8b86184
 volume:
-  path: /work/shared/data/engine_256x256x128_uint8.nhdr
+  path: ../shared/data/engine_256x256x128_uint8.nhdr
   spacing: [1, 1, 1]
   origin: [0, 0, 0]
 camera:

@@ -1,6 +1,6 @@
 # engine_ibatm2+skipping=false of bench_skipping_ct, config hash fnv1a64:3cdafea21a7da722
 volume:
-  path: /work/shared/data/engine_256x256x128_uint8.nhdr
+  path: ../shared/data/engine_256x256x128_uint8.nhdr
   spacing: [1, 1, 1]
   origin: [0, 0, 0]
 camera:

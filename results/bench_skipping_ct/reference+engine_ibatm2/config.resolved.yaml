@@ -1,6 +1,6 @@
 # reference+engine_ibatm2 of bench_skipping_ct, config hash fnv1a64:3cd5b7913f3fedc1
 volume:
-  path: /work/shared/data/engine_256x256x128_uint8.nhdr
+  path: ../shared/data/engine_256x256x128_uint8.nhdr
   spacing: [1, 1, 1]
   origin: [0, 0, 0]
 camera:
