@@ -17,18 +17,19 @@ void writeProvenanceReport(ReportContext& ctx)
     namespace fs = std::filesystem;
     const ExperimentSpec& spec = ctx.plan.spec;
     const RunExecution& run = ctx.run;
+    // Paths relative to where ibatm ran, so provenance names no machine's folders.
     JsonWriter j;
     j.beginObject();
-    j.field("experiment", spec.name).field("experiment_file", fs::absolute(spec.file).string());
+    j.field("experiment", spec.name).field("experiment_file", fs::proximate(spec.file).string());
     // The experiment file and its base file: what the variants' config hashes derive from.
     j.field("experiment_hash", fnv1a64(spec.baseInline ? spec.text : spec.text + "\n" + spec.baseText));
-    j.field("base_file", fs::absolute(spec.baseFile).string());
+    j.field("base_file", (spec.baseFile.empty() ? std::string() : fs::proximate(spec.baseFile).string()));
     std::string sets;
     for (const auto& o : ctx.options.overrides) sets += (sets.empty() ? "" : " ") + o;
     j.field("overrides", sets).field("only", ctx.options.only).field("jobs", run.jobs);
     j.field("threads_per_render", run.threadsPerRender);
     j.key("data_root").beginObject();
-    j.field("dir", ctx.plan.dataRoot.dir).field("source", ctx.plan.dataRoot.source).field("exists", ctx.plan.dataRoot.exists);
+    j.field("dir", fs::proximate(ctx.plan.dataRoot.dir).string()).field("source", ctx.plan.dataRoot.source).field("exists", ctx.plan.dataRoot.exists);
     j.endObject();
     j.key("git").beginObject().field("commit", ctx.git.commit).field("dirty", ctx.git.dirty).endObject();
     j.field("started", ctx.started).field("finished", utcNow()).field("wall_s", msSince(ctx.startTime) / 1e3);
