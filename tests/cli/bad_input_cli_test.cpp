@@ -355,10 +355,12 @@ TEST_F(BadInput, FileSizeLimitKeepsEveryOldResult)
 
 TEST_F(BadInput, InterruptDuringRenderExits130AndWritesNothing)
 {
-    // A render of several seconds: float64 path, fine step.
+    // A render of ~14 s on one thread here (float64 path, fine step), so that a faster
+    // machine still cannot finish it before the interrupt (a 0.6 s render once did).
     const std::vector<std::string> args{"render", "good.yaml", "--stats", "stats.json",
-                                        "--set", "sampling.precision=double", "--set", "sampling.step=0.01",
-                                        "--set", "camera.width=200", "--set", "camera.height=200", "--threads", "1"};
+                                        "--set", "sampling.precision=double", "--set", "sampling.step=0.002",
+                                        "--set", "volume.size=32", "--set", "camera.width=256",
+                                        "--set", "camera.height=256", "--threads", "1"};
     const auto start = std::chrono::steady_clock::now();
     const CliRun r = ibatm(args, RLIM_INFINITY, [](pid_t pid) {
         std::this_thread::sleep_for(std::chrono::milliseconds(700));
