@@ -6,11 +6,18 @@
 /// Allocations of 2 MiB or more are aligned to 2 MiB and marked MADV_HUGEPAGE, which
 /// Linux honours when transparent huge pages are in `madvise` or `always` mode; where
 /// it does not, the memory is ordinary and only the alignment differs.
+///
+/// Elements a container adds without a value (`VoxelArray(n)`, `resize(n)`) are left
+/// uninitialised: the passes that fill a volume write every element, and a serial
+/// zero-fill first would cost as much as the pass (first touch of fresh memory is the
+/// expensive part, and the filling pass touches it in parallel).
 #pragma once
 
 #include <cstddef>
 #include <cstdlib>
 #include <new>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 #include <sys/mman.h>
@@ -43,6 +50,18 @@ struct HugePageAllocator {
     }
     void deallocate(T* p, size_t) noexcept { std::free(p); }
 
+    /// Default-initialises (leaves trivial types uninitialised) instead of zeroing.
+    template <class U>
+    void construct(U* p) noexcept(std::is_nothrow_default_constructible_v<U>)
+    {
+        ::new (static_cast<void*>(p)) U;
+    }
+    template <class U, class... Args>
+    void construct(U* p, Args&&... args)
+    {
+        ::new (static_cast<void*>(p)) U(std::forward<Args>(args)...);
+    }
+
     template <class U>
     bool operator==(const HugePageAllocator<U>&) const noexcept
     {
@@ -50,7 +69,7 @@ struct HugePageAllocator {
     }
 };
 
-/// The voxel arrays of a DenseField.
+/// The voxel arrays of a DenseField (`VoxelArray(n)` is uninitialised, see above).
 using VoxelArray = std::vector<float, HugePageAllocator<float>>;
 
 }  // namespace ibatm

@@ -485,7 +485,7 @@ NrrdVolume readNrrd(const std::string& path, FileAccess access)
     // One raw file in host order is used in place; everything else is decoded into memory.
     const bool mapped = access == FileAccess::Map && encoding == Encoding::Raw && sources.size() == 1 &&
                         isHostOrder(voxelTypeSize(grid.type), bigEndian);
-    if (!mapped) grid.data.resize(size_t(dataBytes));
+    if (!mapped) grid.data.resizeUninitialised(size_t(dataBytes));  // every source writes its share
     for (size_t si = 0; si < sources.size(); ++si) {
         const Source& src = sources[si];
         if (src.file != path) {
@@ -518,12 +518,10 @@ NrrdVolume readNrrd(const std::string& path, FileAccess access)
                 continue;
             }
             if (mapped) {  // data not aligned to its voxels: read into owned memory after all
-                grid.data.resize(size_t(dataBytes));
+                grid.data.resizeUninitialised(size_t(dataBytes));
                 dst = grid.data.data();
             }
-            data.seekg(std::streamoff(start + skip));
-            data.read(reinterpret_cast<char*>(dst), std::streamsize(share));
-            if (!data) throw IoError(src.file, "read failed");
+            readFileRange(src.file, start + skip, share, dst);
         } else {
             const auto bytes = readRest(data, src.file);
             if (encoding == Encoding::Gzip) {

@@ -64,6 +64,17 @@ public:
 
     /// Owned storage of n zero bytes (plus the slack).
     void resize(size_t n) { assign(n, std::byte{0}); }
+    /// Owned storage of n bytes left as the allocator gives them, for a reader that
+    /// writes every one (in parallel: first touch of fresh memory is the cost); the
+    /// slack is zero.
+    void resizeUninitialised(size_t n)
+    {
+        release();
+        Owned().swap(mOwned);
+        mOwned.resize(n + kSlack);
+        std::memset(mOwned.data() + n, 0, kSlack);
+        mSize = n;
+    }
     void assign(size_t n, std::byte value)
     {
         release();

@@ -3,11 +3,20 @@
 
 #include "core/errors.h"
 
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
 #include <algorithm>
+#include <atomic>
 #include <bit>
+#include <cerrno>
+#include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <mutex>
 #include <system_error>
+
+#include <fcntl.h>
+#include <unistd.h>
 
 namespace ibatm {
 
@@ -37,7 +46,45 @@ void toHostOrder(VoxelBytes& data, size_t elemSize, bool bigEndian)
 {
     if (isHostOrder(elemSize, bigEndian)) return;
     std::byte* p = data.data();
-    for (size_t i = 0; i + elemSize <= data.size(); i += elemSize) std::reverse(p + i, p + i + elemSize);
+    const size_t n = data.size() / elemSize;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, size_t(1) << 18), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i < r.end(); ++i) std::reverse(p + i * elemSize, p + (i + 1) * elemSize);
+    });
+}
+
+void readFileRange(const std::string& path, uint64_t offset, uint64_t size, std::byte* dst)
+{
+    const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw IoError(path, std::string("cannot open for reading: ") + std::strerror(errno));
+    // 4 MiB chunks: two huge pages of an aligned destination, few enough syscalls.
+    constexpr uint64_t kChunk = uint64_t(4) << 20;
+    std::mutex failMutex;
+    std::string failure;
+    std::atomic<bool> failed{false};
+    tbb::parallel_for(tbb::blocked_range<uint64_t>(0, (size + kChunk - 1) / kChunk, 1),
+                      [&](const tbb::blocked_range<uint64_t>& r) {
+                          for (uint64_t c = r.begin(); c < r.end() && !failed; ++c) {
+                              uint64_t done = c * kChunk;
+                              const uint64_t end = std::min(size, done + kChunk);
+                              while (done < end) {
+                                  const ssize_t got = ::pread(fd, dst + done, size_t(end - done), off_t(offset + done));
+                                  if (got > 0) {
+                                      done += uint64_t(got);
+                                      continue;
+                                  }
+                                  if (got < 0 && errno == EINTR) continue;
+                                  const std::lock_guard<std::mutex> lock(failMutex);
+                                  failure = got < 0 ? std::string("read failed: ") + std::strerror(errno)
+                                                    : "read failed: the file ends at byte " +
+                                                          std::to_string(offset + done) + ", before byte " +
+                                                          std::to_string(offset + size);
+                                  failed = true;
+                                  break;
+                              }
+                          }
+                      });
+    ::close(fd);
+    if (failed) throw IoError(path, failure);
 }
 
 RawGrid readRawFile(const std::string& path, const RawLayout& layout, FileAccess access)
@@ -69,12 +116,8 @@ RawGrid readRawFile(const std::string& path, const RawLayout& layout, FileAccess
         grid.data = mapFileBytes(path, layout.headerBytes, dataBytes);
         return grid;
     }
-    grid.data.resize(size_t(dataBytes));
-    std::ifstream in(path, std::ios::binary);
-    if (!in) throw IoError(path, "cannot open for reading");
-    in.seekg(std::streamoff(layout.headerBytes));
-    in.read(reinterpret_cast<char*>(grid.data.data()), std::streamsize(dataBytes));
-    if (!in || uint64_t(in.gcount()) != dataBytes) throw IoError(path, "read failed");
+    grid.data.resizeUninitialised(size_t(dataBytes));
+    readFileRange(path, layout.headerBytes, dataBytes, grid.data.data());
     toHostOrder(grid.data, voxelTypeSize(layout.type), layout.bigEndian);
     return grid;
 }

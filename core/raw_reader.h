@@ -40,6 +40,12 @@ RawGrid readRawFile(const std::string& path, const RawLayout& layout, FileAccess
 /// @throw IoError naming `path` when a dim is ≤ 0 or the product exceeds kMaxVoxels.
 uint64_t rawDataBytes(const std::string& path, const std::array<int64_t, 3>& dims, VoxelType type);
 
+/// Reads bytes [offset, offset + size) of the file into dst[0, size) in chunks, on every
+/// core (one pread per chunk): reading into fresh memory costs its first touch more than
+/// the copy, and pages fault in parallel about three times as fast as on one thread.
+/// @throw IoError naming `path` when it cannot be opened or read, or ends before offset + size.
+void readFileRange(const std::string& path, uint64_t offset, uint64_t size, std::byte* dst);
+
 /// Whether elements of `elemSize` bytes stored in the given byte order are in host order.
 bool isHostOrder(size_t elemSize, bool bigEndian);
 

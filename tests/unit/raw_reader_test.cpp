@@ -5,8 +5,11 @@
 #include "tests/unit/volume_test_util.h"
 
 #include <gtest/gtest.h>
+#include <tbb/global_control.h>
 
+#include <cstring>
 #include <limits>
+#include <random>
 
 namespace ibatm {
 namespace {
@@ -113,6 +116,47 @@ TEST_F(RawReaderTest, BadDimsAndMissingFilesAreRefused)
     EXPECT_TRUE(contains(msg, "exceed")) << msg;
     EXPECT_THROW(readRawFile(mDir.file("absent.raw"), {{1, 1, 1}, VoxelType::UInt8, false, 0}), IoError);
     EXPECT_EQ(readRawFile(p, {{1, 1, 1}, VoxelType::UInt8, false, 0}).at(0), 1.0);
+}
+
+TEST_F(RawReaderTest, ChunkedParallelReadsGiveThePlainReadsBytes)
+{
+    // Odd sizes across the 4 MiB chunks, from odd offsets, on one thread and two.
+    std::mt19937 rng(3);
+    std::vector<unsigned char> bytes((size_t(4) << 20) * 3 + 12345);
+    for (auto& b : bytes) b = static_cast<unsigned char>(rng());
+    const std::string p = write("chunks.bin", bytes);
+    for (int threads : {1, 2}) {
+        tbb::global_control limit(tbb::global_control::max_allowed_parallelism, size_t(threads));
+        for (const auto& [offset, size] : {std::pair<uint64_t, uint64_t>{0, bytes.size()}, {7, bytes.size() - 7},
+                                           {(uint64_t(4) << 20) - 1, (uint64_t(4) << 20) + 3}, {123, 1}, {5, 0}}) {
+            SCOPED_TRACE(std::to_string(offset) + " + " + std::to_string(size));
+            std::vector<std::byte> got(size + 1, std::byte{0x5A});
+            readFileRange(p, offset, size, got.data());
+            ASSERT_EQ(std::memcmp(got.data(), bytes.data() + offset, size_t(size)), 0);
+            EXPECT_EQ(got[size], std::byte{0x5A});  // nothing past the range
+        }
+    }
+    std::vector<std::byte> got(100);
+    const std::string msg = ioErrorOf([&] { readFileRange(p, bytes.size() - 50, 100, got.data()); });
+    EXPECT_TRUE(contains(msg, "chunks.bin")) << msg;
+    EXPECT_TRUE(contains(msg, "ends at byte")) << msg;
+    EXPECT_THROW(readFileRange(mDir.file("absent.bin"), 0, 1, got.data()), IoError);
+}
+
+TEST_F(RawReaderTest, ALargeBigEndianFileReadsBackExactly)
+{
+    // Several chunks of uint16 after a header, swapped to host order, with zero slack.
+    const std::array<int64_t, 3> dims{257, 129, 131};
+    std::vector<uint16_t> v(size_t(dims[0] * dims[1] * dims[2]));
+    std::mt19937 rng(8);
+    for (auto& x : v) x = uint16_t(rng());
+    std::vector<unsigned char> bytes(6, 0xCD);
+    const auto data = encode(v, true);
+    bytes.insert(bytes.end(), data.begin(), data.end());
+    const RawGrid g = readRawFile(write("big.raw", bytes), {dims, VoxelType::UInt16, true, 6}, FileAccess::Read);
+    ASSERT_FALSE(g.data.isView());
+    for (size_t i = 0; i < v.size(); ++i) ASSERT_EQ(g.at(i), double(v[i])) << "voxel " << i;
+    for (size_t i = 0; i < VoxelBytes::kSlack; ++i) EXPECT_EQ(g.data.data()[g.data.size() + i], std::byte{0});
 }
 
 TEST(VoxelTypeTest, NamesSizesAndParsingAgree)
