@@ -30,7 +30,8 @@ std::pair<int64_t, int64_t> cellsHolding(int64_t i, int cell, int64_t cells)
     return {first, std::min<int64_t>(cells - 1, (i + 1) / cell)};
 }
 
-void merge(CellRange& a, const CellRange& b)
+template <class A, class B>
+void merge(A& a, const B& b)
 {
     a.sMin = std::min(a.sMin, b.sMin);
     a.sMax = std::max(a.sMax, b.sMax);
@@ -51,14 +52,18 @@ CellRangeRows::CellRangeRows(const std::array<int64_t, 3>& dims, int cell)
     : mDims(dims), mCell(cell)
 {
     for (int a = 0; a < 3; ++a) mCells[size_t(a)] = cellCount(dims[size_t(a)], cell);
-    mPerSlab.assign(size_t(mCells[0] * mCells[1] * dims[2]), emptyCell());
+    mPerSlab.resize(size_t(mCells[0] * mCells[1] * dims[2]));
 }
 
 void CellRangeRows::addRow(int64_t j, int64_t k, const float* s, const float* g)
 {
     const int64_t cx = mCells[0];
     const auto [y0, y1] = cellsHolding(j, mCell, mCells[1]);
-    CellRange* slab = mPerSlab.data() + size_t(k * cx * mCells[1]);
+    Partial* slab = mPerSlab.data() + size_t(k * cx * mCells[1]);
+    if (j == 0) {
+        const CellRange e = emptyCell();
+        std::fill(slab, slab + cx * mCells[1], Partial{e.sMin, e.sMax, e.gMax});
+    }
     for (int64_t c = 0; c < cx; ++c) {
         CellRange r = emptyCell();
         const size_t a = size_t(std::max<int64_t>(0, c * mCell - 1));
@@ -80,7 +85,7 @@ std::vector<CellRange> CellRangeRows::finish() const
         const int64_t k0 = std::max<int64_t>(0, c * mCell - 1), k1 = std::min<int64_t>(mDims[2] - 1, (c + 1) * mCell + 1);
         CellRange* cells = out.data() + size_t(c) * column;
         for (int64_t k = k0; k <= k1; ++k) {
-            const CellRange* slab = mPerSlab.data() + size_t(k) * column;
+            const Partial* slab = mPerSlab.data() + size_t(k) * column;
             for (size_t i = 0; i < column; ++i) merge(cells[i], slab[i]);
         }
     });
@@ -96,6 +101,7 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
     const size_t nx = size_t(d[0]);
     CellRangeRows rows(d, cell);
     const double inv = gradientMax && *gradientMax > 0 ? 1.0 / *gradientMax : 0.0;
+    RowScratchPerThread scratch;
     dispatchType(grid.type, [&](auto tag) {
         using T = decltype(tag);
         const T* v = typedData<T>(grid);
@@ -111,7 +117,7 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
                     }
                 return;
             }
-            gradientRows<T>(grid, lo, hi, r.begin(), r.end(),
+            gradientRows<T>(grid, lo, hi, r.begin(), r.end(), scratch.local(),
                             [&](int64_t j, int64_t k, const double* sd, const double* x, const double* y, const double* z) {
 #pragma omp simd
                                 for (size_t i = 0; i < nx; ++i) {

@@ -1,6 +1,8 @@
 /// @file dense_field.cpp
 /// @brief DenseField: value normalisation (SPEC §1) and voxel gradients (SPEC §2).
 #include "core/errors.h"
+#include "core/macro_grid.h"
+#include "core/memory_limit.h"
 #include "core/volume.h"
 #include "core/voxel_passes.h"
 
@@ -8,8 +10,6 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
-
-#include <unistd.h>
 
 namespace ibatm {
 
@@ -77,17 +77,9 @@ const char* gradientLayoutName(GradientLayout layout)
     return layout == GradientLayout::Stencil ? "stencil" : "packed";
 }
 
-uint64_t defaultMemoryBudget()
-{
-    const long pages = ::sysconf(_SC_PHYS_PAGES), page = ::sysconf(_SC_PAGESIZE);
-    if (pages <= 0 || page <= 0) return uint64_t(8) << 30;  // unknown: assume a small machine
-    return uint64_t(pages) * uint64_t(page) / 2;
-}
-
 uint64_t DenseField::packedBytesFor(const std::array<int64_t, 3>& d)
 {
-    const std::array<int64_t, 3> pitch = packedStridesFor(d);
-    return uint64_t(16) * uint64_t(pitch[2] * (d[2] - 1) + pitch[1] * (d[1] - 1) + d[0] + 1);
+    return uint64_t(16) * uint64_t(packedRecordCount(d, packedStridesFor(d)));
 }
 
 uint64_t DenseField::volumeBytes() const
@@ -137,12 +129,11 @@ void DenseField::computeGradients()
         mHasGradients = true;
         return;
     }
-    const auto& d = mGeom.dims;
-    const std::array<int64_t, 3> pitch = packedStridesFor(d);
-    // One record past the last voxel: the sampler's 8-wide loads read voxel x + 1 even
-    // where the x axis has a single voxel (and then ignore it).
-    VoxelArray packed(size_t(4 * (pitch[2] * (d[2] - 1) + pitch[1] * (d[1] - 1) + d[0] + 1)), 0.0f);
-    packValueGradients(*mRaw, lo, hi, gMax, pitch, packed.data());
+    const std::array<int64_t, 3> pitch = packedStridesFor(mGeom.dims);
+    // Uninitialised: the pass writes every record (zeros between rows and slabs), so
+    // the layout's pages are first touched there, on every core, not by a serial fill.
+    VoxelArray packed(size_t(4 * packedRecordCount(mGeom.dims, pitch)));
+    packValueGradients(*mRaw, lo, hi, gMax, pitch, packed.data(), &mGradientCells, MacroGrid::kCell);
     mGradientMax = gMax;
     mPackedStrides = pitch;
     mValueGradients = std::move(packed);

@@ -41,6 +41,13 @@ uint64_t memoryLimitBytes()
     return limit;
 }
 
+uint64_t defaultMemoryBudget()
+{
+    const uint64_t limit = memoryLimitBytes();
+    // No limit known at all: assume a small machine.
+    return limit == std::numeric_limits<uint64_t>::max() ? uint64_t(8) << 30 : limit / 2;
+}
+
 std::string formatBytes(double bytes)
 {
     const char* units[] = {"B", "KiB", "MiB", "GiB", "TiB", "PiB", "EiB"};

@@ -9,6 +9,7 @@
 
 #include "core/huge_page_allocator.h"
 #include "core/raw_grid.h"
+#include "core/voxel_passes.h"
 
 #include <algorithm>
 #include <array>
@@ -99,12 +100,8 @@ const char* gradientLayoutName(GradientLayout layout);  ///< "packed", "stencil"
 struct GradientPolicy {
     enum class Choice { Auto, Packed, Stencil };
     Choice choice = Choice::Auto;
-    uint64_t budgetBytes = 0;  ///< 0: defaultMemoryBudget()
+    uint64_t budgetBytes = 0;  ///< 0: defaultMemoryBudget() (core/memory_limit.h)
 };
-
-/// The default memory budget: half of the machine's physical memory (the rest is left
-/// to the page cache, the images and whatever else runs).
-uint64_t defaultMemoryBudget();
 
 /// A dense volume: the native grid (the input of the fast path's values and of the
 /// float64 reference path) and, once computed, the packed {s, ∇s/G} layout.
@@ -172,6 +169,10 @@ public:
     }
     /// G of SPEC §2 (0 when the field is constant).
     double gradientMax() const { return mGradientMax; }
+    /// MacroGrid's fine cells with gradient bounds (cellRanges() with G), which the packing
+    /// pass gives for little more than its records; empty in the stencil layout and
+    /// before computeGradients().
+    const std::vector<CellRange>& gradientCells() const { return mGradientCells; }
 
     /// The normalised value at voxel (i, j, k) in double, from the native value.
     double valueDouble(int64_t i, int64_t j, int64_t k) const
@@ -188,6 +189,7 @@ private:
     VoxelArray mConverted;  // float64 grids only: s as float32, what mSampled points to
     SampledVoxels mSampled;
     VoxelArray mValueGradients;
+    std::vector<CellRange> mGradientCells;
     std::array<int64_t, 3> mPackedStrides = {1, 0, 0};
     double mGradientMax = 0;
     bool mHasGradients = false;
@@ -215,7 +217,8 @@ private:
 };
 
 /// A memory size as `volume.memory_budget` and `--memory-budget` take it: bytes ("123"),
-/// binary units ("512MiB", "8GiB", "8G"), or a percentage of `physical` bytes ("40%").
+/// binary units ("512MiB", "8GiB", "8G"), or a percentage of `physical` bytes ("40%";
+/// the loader passes memoryLimitBytes()).
 /// nullopt when the text is none of these or not at least one byte.
 std::optional<uint64_t> parseMemorySize(const std::string& text, uint64_t physical);
 

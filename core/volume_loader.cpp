@@ -167,11 +167,11 @@ GradientPolicy readGradientPolicy(ParamDict& v)
                                      : GradientPolicy::Choice::Auto;
     if (v.has("memory_budget")) {
         const std::string text = v.getString("memory_budget", "");
-        const auto bytes = parseMemorySize(text, defaultMemoryBudget() * 2);
+        const auto bytes = parseMemorySize(text, memoryLimitBytes());
         if (!bytes)
             throw v.error("memory_budget", "\"" + text +
                                                "\" is not a memory size: expected bytes, or a positive number with "
-                                               "KiB, MiB, GiB or TiB, or a percentage of physical memory (\"40%\")");
+                                               "KiB, MiB, GiB or TiB, or a percentage of the memory this process may use (\"40%\")");
         p.budgetBytes = *bytes;
     }
     return p;
@@ -257,7 +257,7 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
         vol.vdb->setSource(path + " grid " + vol.vdb->gridName(), checksumFiles({path}));
     } else {
         RawGrid grid;
-        std::string source = path;
+        std::string source = path, checksum;
         std::vector<std::string> files{path};
         if (format == Format::Generator) {
             requireGeneratedFits(v);
@@ -280,6 +280,9 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
             // Read, not mapped: a file's page-cache pages are 4 KiB, and sampling them
             // rendered 2.5× slower than owned huge pages (results/bench/memory.md).
             grid = readRawFile(path, layout, FileAccess::Read);
+            // Bytes in the file's order are the file's tail: digest them where they lie.
+            if (isHostOrder(voxelTypeSize(layout.type), layout.bigEndian))
+                checksum = checksumFileWithTail(path, grid.data.data(), grid.data.size());
         } else {
             NrrdVolume nrrd = readNrrd(path, FileAccess::Read);
             grid = std::move(nrrd.grid);
@@ -290,7 +293,8 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
         if (origin) grid.origin = *origin;
         vol.dense = std::make_shared<DenseField>(std::make_shared<const RawGrid>(std::move(grid)), window);
         vol.dense->setGradientPolicy(readGradientPolicy(v));
-        vol.dense->setSource(source, files.empty() ? std::string() : checksumFiles(files));
+        if (checksum.empty() && !files.empty()) checksum = checksumFiles(files);
+        vol.dense->setSource(source, checksum);
     }
 
     // Record what the file decided, so config.resolved.yaml states the geometry in use.

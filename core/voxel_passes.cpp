@@ -110,13 +110,14 @@ double gradientMax(const RawGrid& grid, double lo, double hi)
     // max √x = √(max x): the square root is monotonic and correctly rounded, so one root
     // of the largest squared magnitude is the largest root.
     double max2 = 0;
+    RowScratchPerThread scratch;
     dispatchType(grid.type, [&](auto tag) {
         using T = decltype(tag);
         max2 = tbb::parallel_reduce(
             tbb::blocked_range<int64_t>(0, grid.dims[2], slabGrain(grid)), 0.0,
             [&](const tbb::blocked_range<int64_t>& r, double m) {
                 const size_t nx = size_t(grid.dims[0]);
-                gradientRows<T>(grid, lo, hi, r.begin(), r.end(),
+                gradientRows<T>(grid, lo, hi, r.begin(), r.end(), scratch.local(),
                                 [&](int64_t, int64_t, const double*, const double* x, const double* y, const double* z) {
                                     double rowMax = 0;
 #pragma omp simd reduction(max : rowMax)
@@ -189,6 +190,11 @@ constexpr size_t kStreamBytes = size_t(64) << 20;
 
 }  // namespace
 
+int64_t packedRecordCount(const std::array<int64_t, 3>& dims, const std::array<int64_t, 3>& strides)
+{
+    return strides[2] * (dims[2] - 1) + strides[1] * (dims[1] - 1) + dims[0] + 1;
+}
+
 void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
                         const std::array<int64_t, 3>& strides, float* out, std::vector<CellRange>* cells, int cell)
 {
@@ -197,15 +203,26 @@ void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
     const bool stream = grid.voxelCount() * 16 >= kStreamBytes && reinterpret_cast<uintptr_t>(out) % 16 == 0;
     std::optional<CellRangeRows> rows;
     if (cells) rows.emplace(grid.dims, cell);
+    const auto& d = grid.dims;
+    const int64_t records = packedRecordCount(d, strides);
+    RowScratchPerThread scratch;
     dispatchType(grid.type, [&](auto tag) {
         using T = decltype(tag);
-        tbb::parallel_for(tbb::blocked_range<int64_t>(0, grid.dims[2], slabGrain(grid)), [&](const tbb::blocked_range<int64_t>& r) {
-            const size_t nx = size_t(grid.dims[0]);
+        tbb::parallel_for(tbb::blocked_range<int64_t>(0, d[2], slabGrain(grid)), [&](const tbb::blocked_range<int64_t>& r) {
+            const size_t nx = size_t(d[0]);
             std::vector<float> sRow(rows ? nx : 0), gRow(rows ? nx : 0);
-            gradientRows<T>(grid, lo, hi, r.begin(), r.end(),
+            gradientRows<T>(grid, lo, hi, r.begin(), r.end(), scratch.local(),
                             [&](int64_t j, int64_t k, const double* s, const double* x, const double* y, const double* z) {
-                                packRow(s, x, y, z, nx, inv, stream, out + 4 * (j * strides[1] + k * strides[2]),
-                                        rows ? sRow.data() : nullptr, gRow.data());
+                                const int64_t at = j * strides[1] + k * strides[2];
+                                packRow(s, x, y, z, nx, inv, stream, out + 4 * at, rows ? sRow.data() : nullptr,
+                                        gRow.data());
+                                // Zeros up to the next row: the row's padding, after a slab's last
+                                // row the slab's, after the last voxel the one record past it.
+                                const int64_t next = j + 1 < d[1]   ? at + strides[1]
+                                                     : k + 1 < d[2] ? (k + 1) * strides[2]
+                                                                    : records;
+                                const int64_t gap = at + int64_t(nx);
+                                if (next > gap) std::memset(out + 4 * gap, 0, size_t(next - gap) * 16);
                                 if (rows) rows->addRow(j, k, sRow.data(), gRow.data());
                             });
 #if defined(__AVX__)

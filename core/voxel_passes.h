@@ -35,11 +35,16 @@ void normaliseValues(const RawGrid& grid, double lo, double hi, float* out);
 /// *spacing, edge_order=1) in double on s normalised in double.
 double gradientMax(const RawGrid& grid, double lo, double hi);
 
+/// Records of a packed layout with these strides: up to the last voxel's, and one past it
+/// (the sampler's 8-wide loads read voxel x + 1 even where the x axis has one voxel).
+int64_t packedRecordCount(const std::array<int64_t, 3>& dims, const std::array<int64_t, 3>& strides);
+
 /// Writes the packed records {s, ∇s/G} (4 floats; components 0 when G = 0) of voxel
 /// (i, j, k) at record i + j·strides[1] + k·strides[2] of `out`, with the same bits as
-/// float(double(float(∇s)) / G-scaled); the records between rows and slabs are left as
-/// they are (the caller zeroes them). With `cells`, the same pass also gives what
-/// cellRanges(grid, lo, hi, gMax, cell) would.
+/// float(double(float(∇s)) / G-scaled), and zeros in every other record of the
+/// packedRecordCount() (between rows and slabs, and past the last voxel): `out` may be
+/// uninitialised memory, which the pass then touches first on every core. With
+/// `cells`, the same pass also gives what cellRanges(grid, lo, hi, gMax, cell) would.
 void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
                         const std::array<int64_t, 3>& strides, float* out, std::vector<CellRange>* cells = nullptr,
                         int cell = 8);

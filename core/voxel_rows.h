@@ -5,8 +5,11 @@
 /// for bit those of the per-voxel formula). Internal to core.
 #pragma once
 
+#include "core/huge_page_allocator.h"
 #include "core/raw_grid.h"
 #include "core/voxel_passes.h"
+
+#include <tbb/enumerable_thread_specific.h>
 
 #include <algorithm>
 #include <array>
@@ -118,10 +121,19 @@ inline Neighbours neighbours(int64_t c, int64_t len)
     return {c + 1, c - 1, true};
 }
 
+/// What gradientRows() works in: a ring of three normalised slabs and four rows. A pass
+/// keeps one per thread (RowScratchPerThread) for all its tasks: a 1024² ring is 24 MiB,
+/// and a fresh one per task faulted in more pages than the pass wrote.
+struct RowScratch {
+    std::vector<double, HugePageAllocator<double>> ring;  // uninitialised: filled before read
+    std::vector<double> gx, gy, gz, zero;
+};
+using RowScratchPerThread = tbb::enumerable_thread_specific<RowScratch>;
+
 /// Runs the gradient of every row of slabs [k0, k1) through rowDone(j, k, s, gx, gy, gz),
-/// each a row of dims[0] doubles.
+/// each a row of dims[0] doubles; the rows of a slab in order of j.
 template <class T, class RowDone>
-void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1, RowDone&& rowDone)
+void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1, RowScratch& scratch, RowDone&& rowDone)
 {
     const auto d = g.dims;
     const size_t nx = size_t(d[0]), slab = size_t(d[0] * d[1]);
@@ -130,7 +142,8 @@ void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1
     const T* v = typedData<T>(g);
 
     // A ring of normalised slabs: slab k lives at ring[k % 3] (k − 1, k, k + 1 never collide).
-    std::vector<double> ring(3 * slab);
+    auto& ring = scratch.ring;
+    if (ring.size() < 3 * slab) ring.resize(3 * slab);
     int64_t held[3] = {-1, -1, -1};
     auto slabAt = [&](int64_t k) { return ring.data() + size_t(k % 3) * slab; };
     auto ensure = [&](int64_t k) {
@@ -138,7 +151,8 @@ void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1
         normaliseRun(v + size_t(k) * slab, slab, lo, hi, slabAt(k));
         held[k % 3] = k;
     };
-    std::vector<double> gx(nx), gy(nx), gz(nx), zero(nx, 0.0);
+    auto &gx = scratch.gx, &gy = scratch.gy, &gz = scratch.gz, &zero = scratch.zero;
+    gx.resize(nx), gy.resize(nx), gz.resize(nx), zero.assign(nx, 0.0);
     for (int64_t k = k0; k < k1; ++k) {
         const Neighbours zn = d[2] > 1 ? neighbours(k, d[2]) : Neighbours{};
         for (int64_t kk = std::max<int64_t>(0, k - 1); kk <= std::min(d[2] - 1, k + 1); ++kk) ensure(kk);
@@ -172,7 +186,8 @@ inline int64_t slabGrain(const RawGrid& g)
 }
 
 /// MacroGrid's fine cells (cellRanges()) built from rows of float s and |∇s/G| as a pass
-/// produces them: addRow() is safe from several threads for different slabs k.
+/// produces them: addRow() is safe from several threads for different slabs k, each
+/// slab's rows from one thread in order of j (as gradientRows() gives them).
 class CellRangeRows {
 public:
     CellRangeRows(const std::array<int64_t, 3>& dims, int cell);
@@ -180,9 +195,14 @@ public:
     std::vector<CellRange> finish() const;
 
 private:
+    struct Partial {  // a CellRange without initialisers: row 0 of its slab sets it
+        float sMin, sMax, gMax;
+    };
     std::array<int64_t, 3> mDims, mCells{};
     int mCell;
-    std::vector<CellRange> mPerSlab;  ///< per slab k, per cell column (cx, cy)
+    /// Per slab k, per cell column (cx, cy); uninitialised until the slab's row 0, so
+    /// its pages (200 MB at 1024³) are first touched by the threads of the pass.
+    std::vector<Partial, HugePageAllocator<Partial>> mPerSlab;
 };
 
 }  // namespace ibatm::voxel_rows

@@ -2,7 +2,9 @@
 // SPEC §2 gradients, checked against an independent numpy.gradient written out here.
 #include "core/errors.h"
 #include "core/generators.h"
+#include "core/macro_grid.h"
 #include "core/volume.h"
+#include "core/voxel_passes.h"
 
 #include <gtest/gtest.h>
 #include <tbb/global_control.h>
@@ -165,6 +167,55 @@ TEST(DenseFieldTest, GradientIgnoresThreadCount)
     b.computeGradients();
     EXPECT_EQ(a.gradientMax(), b.gradientMax());
     EXPECT_EQ(a.valueGradients(), b.valueGradients());
+}
+
+TEST(DenseFieldTest, ThePackingPassGivesTheSkippingCellsAndZeroGaps)
+{
+    // Freed memory full of garbage first, so that the uninitialised layout may reuse it.
+    { VoxelArray junk(size_t(1) << 20, std::numeric_limits<float>::quiet_NaN()); }
+    std::mt19937 rng(4);
+    std::uniform_real_distribution<float> u(-3.0f, 5.0f);
+    const std::array<int64_t, 3> dims{70, 21, 19};  // padded rows
+    std::vector<float> v(size_t(dims[0] * dims[1] * dims[2]));
+    for (float& x : v) x = u(rng);
+    DenseField f(floatGrid(dims, v, {1, 0.5, 2}), std::nullopt);
+    f.setGradientPolicy({GradientPolicy::Choice::Packed, 0});
+    EXPECT_TRUE(f.gradientCells().empty());
+    f.computeGradients();
+    const auto& st = f.stats();
+    const auto cells = cellRanges(f.raw(), st.windowLo, st.windowHi, f.gradientMax(), MacroGrid::kCell);
+    ASSERT_EQ(f.gradientCells().size(), cells.size());
+    for (size_t c = 0; c < cells.size(); ++c) {
+        EXPECT_EQ(f.gradientCells()[c].sMin, cells[c].sMin);
+        EXPECT_EQ(f.gradientCells()[c].sMax, cells[c].sMax);
+        EXPECT_EQ(f.gradientCells()[c].gMax, cells[c].gMax);
+    }
+    const auto& p = f.packedStrides();
+    const auto& rec = f.valueGradients();
+    ASSERT_EQ(rec.size(), 4 * size_t(packedRecordCount(dims, p)));
+    for (size_t r = 0; r < rec.size() / 4; ++r) {
+        const int64_t k = int64_t(r) / p[2], j = (int64_t(r) % p[2]) / p[1], i = int64_t(r) % p[1];
+        if (i < dims[0] && j < dims[1] && k < dims[2]) continue;
+        for (int c = 0; c < 4; ++c) ASSERT_EQ(rec[4 * r + size_t(c)], 0.0f) << "record " << r;
+    }
+    // MacroGrid takes those cells; the stencil layout has none and MacroGrid makes them.
+    const MacroGrid fromPacking(f);
+    DenseField stencil(floatGrid(dims, v, {1, 0.5, 2}), std::nullopt);
+    stencil.setGradientPolicy({GradientPolicy::Choice::Stencil, 0});
+    stencil.computeGradients();
+    EXPECT_TRUE(stencil.gradientCells().empty());
+    const MacroGrid fromVoxels(stencil);
+    for (int level = 0; level < MacroGrid::kLevels; ++level) {
+        const auto& n = fromPacking.cells(level);
+        ASSERT_EQ(n, fromVoxels.cells(level));
+        for (int64_t z = 0; z < n[2]; ++z)
+            for (int64_t y = 0; y < n[1]; ++y)
+                for (int64_t x = 0; x < n[0]; ++x) {
+                    EXPECT_EQ(fromPacking.range(level, x, y, z).sMin, fromVoxels.range(level, x, y, z).sMin);
+                    EXPECT_EQ(fromPacking.range(level, x, y, z).sMax, fromVoxels.range(level, x, y, z).sMax);
+                    EXPECT_EQ(fromPacking.range(level, x, y, z).gMax, fromVoxels.range(level, x, y, z).gMax);
+                }
+    }
 }
 
 TEST(DenseFieldTest, WindowFromFiniteDataAndNonFiniteRules)

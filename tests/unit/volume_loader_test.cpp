@@ -1,6 +1,7 @@
 // Tests for loadVolume() (core/volume_loader.cpp): the `volume` map of SPEC §8.
 #include "core/checksum.h"
 #include "core/errors.h"
+#include "core/memory_limit.h"
 #include "core/param_dict.h"
 #include "core/openvdb_field.h"
 #include "core/volume.h"
@@ -10,6 +11,8 @@
 #include <gtest/gtest.h>
 #include <xxhash.h>
 #include <openvdb/io/File.h>
+
+#include <cstdlib>
 
 namespace ibatm {
 namespace {
@@ -77,6 +80,20 @@ TEST_F(VolumeLoaderTest, ChecksumIsXxh3OfTheFileBytes)
     mDir.writeText("big2", big.substr(5u << 20));
     std::snprintf(want, sizeof want, "xxh3:%016llx", static_cast<unsigned long long>(XXH3_64bits(big.data(), big.size())));
     EXPECT_EQ(checksumFiles({mDir.file("big1"), mDir.file("big2")}), want);
+    // A raw file's voxels are digested where they were read to, with its header from the
+    // file: the same digest as the whole file's, in either byte order.
+    const std::string header = "HDR" + big.substr(0, 6000);
+    mDir.writeText("h.raw", header + big.substr(0, 2u << 20));
+    const std::string whole = checksumFiles({mDir.file("h.raw")});
+    for (const char* order : {"little", "big"})
+        EXPECT_EQ(load("{path: h.raw, dims: [1024, 512, 2], type: uint16, endian: " + std::string(order) +
+                       ", header_bytes: " + std::to_string(header.size()) + "}")
+                      .stats()
+                      .checksum,
+                  whole)
+            << order;
+    EXPECT_EQ(checksumFileWithTail(mDir.file("h.raw"), reinterpret_cast<const std::byte*>(big.data()), 2u << 20), whole);
+    EXPECT_THROW(checksumFileWithTail(mDir.file("a.raw"), reinterpret_cast<const std::byte*>(big.data()), 2), IoError);
 }
 
 TEST_F(VolumeLoaderTest, RawNeedsDimsAndType)
@@ -129,6 +146,24 @@ TEST_F(VolumeLoaderTest, GradientLayoutAndMemoryBudget)
     EXPECT_TRUE(contains(msg, "volume.memory_budget")) << msg;
     msg = configError("{generator: sphere, size: 5, radius: 1, gradients: fast}");
     EXPECT_TRUE(contains(msg, "volume.gradients")) << msg;
+}
+
+TEST_F(VolumeLoaderTest, TheDefaultBudgetIsHalfTheMemoryLimit)
+{
+    // One notion of the memory a process may use: the budget follows IBATM_MEMORY_LIMIT,
+    // and so does a budget given as a percentage.
+    const char* was = std::getenv("IBATM_MEMORY_LIMIT");
+    const std::string saved = was ? was : "";
+    ::setenv("IBATM_MEMORY_LIMIT", "4G", 1);
+    EXPECT_EQ(memoryLimitBytes(), uint64_t(4) << 30);
+    EXPECT_EQ(defaultMemoryBudget(), uint64_t(2) << 30);
+    const Volume vol = load("{generator: sphere, size: 5, radius: 1, memory_budget: 25%}");
+    EXPECT_EQ(vol.dense->gradientPolicy().budgetBytes, uint64_t(1) << 30);
+    if (was)
+        ::setenv("IBATM_MEMORY_LIMIT", saved.c_str(), 1);
+    else
+        ::unsetenv("IBATM_MEMORY_LIMIT");
+    EXPECT_EQ(defaultMemoryBudget(), memoryLimitBytes() / 2);
 }
 
 TEST_F(VolumeLoaderTest, SourceChoiceAndExtensions)

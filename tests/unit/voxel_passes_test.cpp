@@ -236,6 +236,37 @@ TEST(VoxelPasses, ALargeLayoutIsStreamedWithTheSameRecords)
     }
 }
 
+TEST(VoxelPasses, EveryRecordBesideTheVoxelsIsWrittenZero)
+{
+    // The layout may be uninitialised memory: the pass itself zeroes the records between
+    // rows and slabs and the one past the last voxel (the sampler reads them).
+    std::mt19937 rng(17);
+    for (const std::array<int64_t, 3> dims : {std::array<int64_t, 3>{70, 66, 3}, {1, 1, 1}, {65, 1, 2}, {17, 9, 5},
+                                              {1, 70, 4}, {130, 129, 2}, {64, 64, 3}}) {
+        SCOPED_TRACE(std::to_string(dims[0]) + "x" + std::to_string(dims[1]) + "x" + std::to_string(dims[2]));
+        const RawGrid g = randomGrid<uint16_t>(rng, dims, {1, 1, 1}, false);
+        const ValueRange range = scanValueRange(g);
+        const double gMax = gradientMax(g, range.min, range.max);
+        const auto strides = packedStridesFor(dims);
+        const int64_t records = packedRecordCount(dims, strides);
+        ASSERT_EQ(records, strides[2] * (dims[2] - 1) + strides[1] * (dims[1] - 1) + dims[0] + 1);
+        std::vector<float> packed(4 * size_t(records), std::numeric_limits<float>::quiet_NaN());
+        packValueGradients(g, range.min, range.max, gMax, strides, packed.data());
+        std::vector<bool> voxel(size_t(records), false);
+        for (int64_t k = 0; k < dims[2]; ++k)
+            for (int64_t j = 0; j < dims[1]; ++j)
+                for (int64_t i = 0; i < dims[0]; ++i) voxel[size_t(i + j * strides[1] + k * strides[2])] = true;
+        for (size_t r = 0; r < size_t(records); ++r)
+            for (int c = 0; c < 4; ++c) {
+                const float v = packed[4 * r + size_t(c)];
+                if (voxel[r])
+                    ASSERT_FALSE(std::isnan(v)) << "voxel record " << r;
+                else
+                    ASSERT_EQ(v, 0.0f) << "record " << r << " of " << records;
+            }
+    }
+}
+
 TEST(VoxelPasses, AnEmptyWindowGivesZerosButPlusInfinityGivesOne)
 {
     std::mt19937 rng(5);
