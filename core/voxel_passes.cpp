@@ -46,11 +46,13 @@ ValueRange scanValueRange(const RawGrid& grid)
             tbb::blocked_range<size_t>(0, n, kChunk), Partial{},
             [&](const tbb::blocked_range<size_t>& r, Partial p) {
                 if constexpr (std::is_integral_v<T>) {
+                    // No `omp simd` here: GCC 12 leaves its min/max reduction of 8- and 16-bit
+                    // integers scalar (2 GiB of uint16 took 1.9 s), and vectorises this loop.
                     T lo = std::numeric_limits<T>::max(), hi = std::numeric_limits<T>::lowest();
-#pragma omp simd reduction(min : lo) reduction(max : hi)
                     for (size_t i = r.begin(); i < r.end(); ++i) {
-                        lo = std::min(lo, v[i]);
-                        hi = std::max(hi, v[i]);
+                        const T x = v[i];
+                        lo = x < lo ? x : lo;
+                        hi = x > hi ? x : hi;
                     }
                     p.lo = std::min(p.lo, double(lo));
                     p.hi = std::max(p.hi, double(hi));
