@@ -78,10 +78,11 @@ MacroGrid::MacroGrid(const DenseField& field)
     // The packing pass gave the cells already; otherwise (values only, or the stencil
     // layout) one pass over the voxels makes them.
     const bool packed = field.hasGradients() && !field.gradientCells().empty();
-    const auto fine = packed ? field.gradientCells()
-                             : cellRanges(field.raw(), st.windowLo, st.windowHi,
-                                          field.hasGradients() ? std::optional<double>(field.gradientMax()) : std::nullopt,
-                                          kCell);
+    std::vector<CellRange> computed;
+    if (!packed)
+        computed = cellRanges(field.raw(), st.windowLo, st.windowHi,
+                              field.hasGradients() ? std::optional<double>(field.gradientMax()) : std::nullopt, kCell);
+    const std::vector<CellRange>& fine = packed ? field.gradientCells() : computed;
     std::vector<Range> raw(fine.size());
     std::transform(fine.begin(), fine.end(), raw.begin(), [](const CellRange& c) { return Range{c.sMin, c.sMax, c.gMax}; });
     finish(raw);
