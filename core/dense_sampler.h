@@ -21,6 +21,8 @@
 #include "core/dense_sampler_avx2.h"
 #include "core/dense_sampler_avx512.h"
 #include "core/dense_sampler_stencil.h"
+#include "core/dense_sampler_stencil_avx2.h"
+#include "core/dense_sampler_stencil_avx512.h"
 #include "core/lane_grid.h"
 #include "core/volume.h"
 
@@ -138,11 +140,18 @@ public:
     {
         onType([&](auto t) { avx2::valuesAcross16<decltype(t)>(valueGrid(), avx2Half(l, 0), avx2Half(l, 1), n, out); });
     }
-    /// The AVX2 gradient lane loop (valuesAndGradientsAcross without AVX-512), likewise
-    /// callable on any AVX2 build. Needs an x stride of 1.
+    /// The AVX2 gradient lane loop (valuesAndGradientsAcross without AVX-512, either
+    /// layout), likewise callable on any AVX2 build. Needs an x stride of 1.
     void valuesAndGradientsAcrossAvx2(const Lanes& l, int n, float* __restrict s, float* __restrict gx,
                                       float* __restrict gy, float* __restrict gz) const
     {
+        if (mStencil) {
+            onType([&](auto t) {
+                avx2::stencilAcross16<decltype(t)>(valueGrid(), mStencilGrid, avx2Half(l, 0), avx2Half(l, 1), n, s,
+                                                   gx, gy, gz);
+            });
+            return;
+        }
         avx2::valuesAndGradientsAcross16(packedGrid(), avx2Half(l, 0), avx2Half(l, 1), n, s, gx, gy, gz);
     }
     /// Whether valuesAcrossAvx2 applies (an x axis of more than one voxel).
@@ -159,11 +168,13 @@ public:
     void valuesAndGradientsAcross(const Lanes& l, int n, float* __restrict s, float* __restrict gx,
                                   float* __restrict gy, float* __restrict gz) const
     {
-        if (mStencil) {
-            onType([&](auto t) { stencilAcross<decltype(t)>(l, n, s, gx, gy, gz); });
+#if defined(__AVX512F__)
+        if (mStride[0] == 1 && mStencil) {
+            onType([&](auto t) {
+                avx512::stencilAcross16<decltype(t)>(valueGrid(), mStencilGrid, lanes16(l), n, s, gx, gy, gz);
+            });
             return;
         }
-#if defined(__AVX512F__)
         if (mStride[0] == 1) {
             avx512::valuesAndGradientsAcross16(packedGrid(), lanes16(l), n, s, gx, gy, gz);
             return;
@@ -178,10 +189,14 @@ public:
     }
 
     /// The portable form: for each i, the cells of all lanes, then each lane's four
-    /// 8-wide loads (interpolatePacked).
+    /// 8-wide loads (interpolatePacked); or each lane's stencilSample.
     void valuesAndGradientsAcrossPortable(const Lanes& l, int n, float* __restrict s, float* __restrict gx,
                                           float* __restrict gy, float* __restrict gz) const
     {
+        if (mStencil) {
+            onType([&](auto t) { stencilAcross<decltype(t)>(l, n, s, gx, gy, gz); });
+            return;
+        }
         const int nr = l.count;
         alignas(64) int64_t cell[Lanes::kMax];
         alignas(64) float fx[Lanes::kMax], fy[Lanes::kMax], fz[Lanes::kMax];
