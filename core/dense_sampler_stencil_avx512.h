@@ -186,20 +186,19 @@ template <class T>
     StencilCells16 ring[kPrefetchAhead];
     const int64_t sy = int64_t(sizeof(T)) * g.strideY, sz = int64_t(sizeof(T)) * g.strideZ;
     const int64_t rows[12] = {0, sy, sz, sy + sz, -sz, sy - sz, 2 * sz, sy + 2 * sz, -sy, sz - sy, 2 * sy, 2 * sy + sz};
-    auto prefetch = [&](__m512i cells) {
-        alignas(64) int32_t ahead[16];
-        _mm512_store_si512(ahead, cells);
-        for (int j : {0, 3, 12, 15}) {  // the corners of the 4 × 4 pixel block
-            const char* p = static_cast<const char*>(v) + int64_t(sizeof(T)) * ahead[j];
-            for (const int64_t row : rows) _mm_prefetch(p + row, _MM_HINT_T0);
-        }
-    };
     for (int i = 0; i < kPrefetchAhead && i < n; ++i) ring[i] = locateStencil16(g, l, i);
     for (int i = 0; i < n; ++i) {
         StencilCells16& slot = ring[i % kPrefetchAhead];
         const StencilCells16 c = slot;
         slot = locateStencil16(g, l, i + kPrefetchAhead);
-        prefetch(slot.b);
+        // In the loop itself: GCC dropped these prefetches from a lambda (as it drops a
+        // function's that only prefetches, see RowsAhead).
+        alignas(64) int32_t ahead[16];
+        _mm512_store_si512(ahead, slot.b);
+        for (int j : {0, 3, 12, 15}) {  // the corners of the 4 × 4 pixel block
+            const char* p = static_cast<const char*>(v) + int64_t(sizeof(T)) * ahead[j];
+            for (const int64_t row : rows) _mm_prefetch(p + row, _MM_HINT_T0);
+        }
 
         const StencilAxis16 ax = stencilAxis16(c.ix, st.last[0], 1, scales[0]);
         const StencilAxis16 ay = stencilAxis16(c.iy, st.last[1], st.stride[1], scales[1]);
