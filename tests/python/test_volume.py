@@ -45,14 +45,6 @@ def test_memory_order_and_byte_order_do_not_change_the_image(dtype):
         assert same_bits(render(vol), reference), (dtype, name)
 
 
-def test_the_array_may_change_after_the_volume_is_made():
-    data = random_volume("float32")
-    vol = ibatm.Volume(data)
-    before = render(vol)
-    data[:] = 0
-    assert same_bits(render(vol), before)
-
-
 def test_spacing_origin_and_window():
     data = random_volume("uint16")
     vol = ibatm.Volume(data, spacing=(1, 2, 0.5), origin=(3, 0, 0), window=(100, 30000))

@@ -3,6 +3,7 @@
 #include "config_source.h"
 #include "core/errors.h"
 #include "core/param_dict.h"
+#include "voxel_view.h"
 
 #include <pybind11/numpy.h>
 #include <pybind11/stl.h>
@@ -99,6 +100,17 @@ void copyVoxels(const py::array& array, RawGrid& grid)
     std::memcpy(grid.data.data(), c.data(), grid.voxelCount() * sizeof(T));
 }
 
+void copyVoxels(const py::array& array, RawGrid& grid)
+{
+    switch (grid.type) {
+    case VoxelType::UInt8: copyVoxels<uint8_t>(array, grid); break;
+    case VoxelType::UInt16: copyVoxels<uint16_t>(array, grid); break;
+    case VoxelType::Int16: copyVoxels<int16_t>(array, grid); break;
+    case VoxelType::Float32: copyVoxels<float>(array, grid); break;
+    case VoxelType::Float64: copyVoxels<double>(array, grid); break;
+    }
+}
+
 std::optional<std::array<double, 2>> checkedWindow(const std::optional<std::array<double, 2>>& w)
 {
     if (w && !((*w)[0] < (*w)[1])) throw ValueError("window: expected [lo, hi] with lo < hi");
@@ -107,7 +119,8 @@ std::optional<std::array<double, 2>> checkedWindow(const std::optional<std::arra
 
 std::shared_ptr<PyVolume> fromArray(py::array array, std::optional<std::array<double, 3>> spacing,
                                     std::optional<std::array<double, 3>> origin,
-                                    std::optional<std::array<double, 2>> window, const std::string& axes)
+                                    std::optional<std::array<double, 2>> window, const std::string& axes,
+                                    std::optional<bool> copy)
 {
     if (axes != "zyx" && axes != "xyz") throw UsageError("axes must be \"zyx\" or \"xyz\", got \"" + axes + "\"");
     if (array.ndim() != 3) throw ValueError("a volume is a 3-d array; got " + std::to_string(array.ndim()) + " dimensions");
@@ -128,14 +141,13 @@ std::shared_ptr<PyVolume> fromArray(py::array array, std::optional<std::array<do
         grid.spacing = *spacing;
     }
     if (origin) grid.origin = *origin;
-    switch (grid.type) {
-    case VoxelType::UInt8: copyVoxels<uint8_t>(array, grid); break;
-    case VoxelType::UInt16: copyVoxels<uint16_t>(array, grid); break;
-    case VoxelType::Int16: copyVoxels<int16_t>(array, grid); break;
-    case VoxelType::Float32: copyVoxels<float>(array, grid); break;
-    case VoxelType::Float64: copyVoxels<double>(array, grid); break;
-    }
-    const std::string source = std::string("numpy array ") + voxelTypeName(grid.type) + " " +
+    const std::string whyCopy = whyNotViewable(array);
+    if (copy == false && !whyCopy.empty())
+        throw ValueError("copy=False, but the array cannot be used without a copy: " + whyCopy);
+    if (whyCopy.empty() && copy != true) grid.data = viewVoxels(array);
+    else copyVoxels(array, grid);
+    const std::string source = std::string(grid.data.isView() ? "numpy array (view) " : "numpy array ") +
+                               voxelTypeName(grid.type) + " " +
                                std::to_string(grid.dims[0]) + "x" + std::to_string(grid.dims[1]) + "x" +
                                std::to_string(grid.dims[2]);
     std::shared_ptr<PyVolume> result;
@@ -175,14 +187,25 @@ void bindVolume(py::module_& m)
 Volume(array, spacing=None, origin=None, window=None, axes="zyx") takes a 3-d numpy
 array of uint8, uint16, int16, float32 or float64 voxels. With axes="zyx" (the
 default) array[z, y, x] is voxel (x, y, z), as numpy.fromfile(raw).reshape(nz, ny, nx)
-gives a raw file; with axes="xyz" array[x, y, z] is. Any memory order is accepted; the
-voxels are copied into ibatm's own storage (see README.md). window is [lo, hi] of the
-values mapped to [0, 1] (default: the finite data range).
+gives a raw file; with axes="xyz" array[x, y, z] is. Any memory order and byte order
+is accepted. window is [lo, hi] of the values mapped to [0, 1] (default: the finite
+data range).
+
+copy=None uses the array's memory as it is (is_view: the Volume keeps the array alive)
+when its voxels are contiguous with x fastest, in host byte order, aligned, and the 16
+bytes after the last one are readable (same memory page, or inside the buffer the
+array is part of); else it copies. copy=True always copies, copy=False raises
+ibatm.ValueError saying why it cannot view. A view reads the array's memory: written
+to afterwards, later renders sample the new voxels where they read the voxels, but the
+window, gradients and macro cells stay those of the old ones (a render that needs
+gradients samples the precomputed values instead). Make a new Volume (cheap, no copy)
+after changing the voxels, or pass copy=True.
 
 Gradients, macro cells and bound measures are computed by the first render that needs
 them and kept for the next ones; renders from several threads may share a Volume.)")
         .def(py::init(&fromArray), py::arg("array"), py::kw_only(), py::arg("spacing") = py::none(),
-             py::arg("origin") = py::none(), py::arg("window") = py::none(), py::arg("axes") = "zyx")
+             py::arg("origin") = py::none(), py::arg("window") = py::none(), py::arg("axes") = "zyx",
+             py::arg("copy") = py::none())
         .def_static("_load", &loadFromKeys, py::arg("keys"), py::arg("data_root") = "")
         .def_static(
             "_from_config",
@@ -223,6 +246,9 @@ them and kept for the next ones; renders from several threads may share a Volume
         }, "The voxel type (None for an OpenVDB volume).")
         .def_property_readonly("source", [](const PyVolume& v) { return v.volume().stats().source; })
         .def_property_readonly("checksum", [](const PyVolume& v) { return v.volume().stats().checksum; })
+        .def_property_readonly("is_view", [](const PyVolume& v) {
+            return v.volume().dense && v.volume().dense->raw().data.isView();
+        }, "True when the voxels are a numpy array's memory (kept alive), not a copy.")
         .def_property_readonly("has_gradients", [](const PyVolume& v) { return v.volume().hasGradients(); })
         .def("__repr__", [](const PyVolume& v) {
             const auto& d = v.volume().geometry().dims;
