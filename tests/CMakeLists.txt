@@ -116,6 +116,8 @@ if(IBATM_BUILD_PYTHON)
     add_test(NAME python.${test_name}
       COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${test_file})
     set_tests_properties(python.${test_name} PROPERTIES LABELS python TIMEOUT 600
-      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;IBATM_EXE=$<TARGET_FILE:ibatm>;IBATM_SOURCE_DIR=${PROJECT_SOURCE_DIR};IBATM_BINARY_DIR=${PROJECT_BINARY_DIR};IBATM_CMAKE=${CMAKE_COMMAND}")
+      ENVIRONMENT "PYTHONPATH=${PROJECT_BINARY_DIR}/python;IBATM_EXE=$<TARGET_FILE:ibatm>;IBATM_SOURCE_DIR=${PROJECT_SOURCE_DIR};IBATM_BINARY_DIR=${PROJECT_BINARY_DIR};IBATM_CMAKE=${CMAKE_COMMAND};IBATM_TEST_PLUGIN_DIR=${CMAKE_CURRENT_BINARY_DIR}/plugins")
   endforeach()
+  # test_plugins.py loads the plugins built above.
+  add_dependencies(ibatm_python ibatm_example_plugin ibatm_test_plugin_bad_abi ibatm_test_plugin_no_entry)
 endif()

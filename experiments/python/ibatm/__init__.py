@@ -24,9 +24,9 @@ from . import _ibatm  # noqa: E402
 sys.setdlopenflags(_flags)
 
 from ._ibatm import (ConfigError, Error, IoError, Segment, UsageError, ValueError,  # noqa: F401
-                     read_image, tonemap, write_image)
+                     load_plugin, read_image, tonemap, write_image)
 
-__all__ = ["Volume", "render", "render_batch", "measures", "compare", "run", "register_measure",
+__all__ = ["Volume", "render", "render_batch", "measures", "compare", "run", "register_measure", "load_plugin",
            "read_image", "write_image", "tonemap", "RenderResult", "Segment",
            "Error", "ConfigError", "IoError", "ValueError", "UsageError"]
 
@@ -121,6 +121,11 @@ def render(config=None, volume=None, *, overrides=None, threads=0, data_root="",
     data_root  where ``data:`` paths point (default: IBATM_DATA, else ../shared/data)
     **kwargs   more overrides, ``__`` for each dot: ``camera__width=256``
 
+    Measure plugins load as for ``ibatm render``: those of IBATM_PLUGIN_PATH, the
+    config's ``plugins:`` list (relative to the config file; for a dict or text to the
+    current folder; ``plugins=["lib.so"]`` sets it as any override does), and
+    load_plugin's. A loaded plugin stays loaded for every later render.
+
     The GIL is released while rendering, so renders from several threads overlap.
     Nothing is written: the config's ``output`` section is checked and ignored.
     """
@@ -141,10 +146,13 @@ def render_batch(config=None, weights=(), volume=None, *, overrides=None, thread
     return [RenderResult(*r) for r in results]
 
 
-def measures():
+def measures(plugins=()):
     """The registered importance measures: a list of dicts with name, description,
     needs (letters of s value, g gradient, d depth, p position), state and origin
-    ("built-in" or "python")."""
+    ("built-in", "python" or the plugin file). ``plugins`` are measure plugins to load
+    first, as ``ibatm measures --plugin FILE`` (see load_plugin)."""
+    for path in plugins:
+        load_plugin(path)
     return _ibatm._measures()
 
 

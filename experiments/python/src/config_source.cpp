@@ -1,5 +1,6 @@
 #include "config_source.h"
 
+#include "core/measure_plugin.h"
 #include "experiments/data_root.h"
 #include "measures/register_builtin.h"
 #include "yaml_convert.h"
@@ -39,9 +40,14 @@ void resolveDataVolume(ConfigSource& c)
 
 MeasureRegistry& moduleRegistry()
 {
-    static MeasureRegistry* registry = new MeasureRegistry(builtinMeasureRegistry());  // never destroyed:
-    return *registry;  // its Python measures' factories must outlive the interpreter's exit
+    // Never destroyed: its Python measures' factories must outlive the interpreter's exit.
+    // A bad IBATM_PLUGIN_PATH throws here, and again on the next use, as every command
+    // of the command line does.
+    static MeasureRegistry* registry = new MeasureRegistry(measureRegistryWithPlugins());
+    return *registry;
 }
+
+std::vector<std::string> loadPlugin(const std::string& path) { return loadMeasurePlugin(path, moduleRegistry()); }
 
 ConfigSource readConfig(ConfigKind kind, py::handle source,
                         const std::vector<std::pair<std::string, py::object>>& overrides,
@@ -81,9 +87,11 @@ void setOverride(ConfigSource& config, const std::string& key, py::handle value)
 RenderSettings parseSettings(const ConfigSource& config, YAML::Node* resolved)
 {
     ParamDict dict(config.root, config.origin);  // reads only: the marks (lines) stay
+    // `plugins:` as `ibatm render` loads them: relative to the config file's folder.
+    for (const auto& p : dict.getStrings("plugins", {}))
+        loadPlugin(fs::path(p).is_absolute() ? p : (fs::path(config.baseDir) / p).string());
     RenderSettings settings = parseRenderSettings(dict, moduleRegistry());
     parseOutputSettings(dict);  // checked as the command line checks it; nothing is written
-    dict.getStrings("plugins", {});
     dict.markRead("volume");
     dict.checkUnused({"volume"});
     if (resolved) *resolved = dict.resolved();

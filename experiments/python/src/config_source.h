@@ -38,15 +38,23 @@ ConfigSource readConfig(ConfigKind kind, pybind11::handle source,
 void setOverride(ConfigSource& config, const std::string& key, pybind11::handle value);
 
 /// Every section but the volume's, checked; the `volume` section is ignored (the
-/// caller renders a Volume of its own). `resolved` receives the resolved config.
+/// caller renders a Volume of its own). The config's `plugins:` are loaded first
+/// (relative to its file's folder; to the current folder for a dict or text).
+/// `resolved` receives the resolved config.
 RenderSettings parseSettings(const ConfigSource& config, YAML::Node* resolved = nullptr);
 
 /// Only the `volume` section, loaded (a `data:` path is resolved in `config` first).
 /// @throw ConfigError when it is absent.
 Volume loadConfigVolume(ConfigSource& config);
 
-/// The registry every render of the module uses: the built-in measures and those
-/// registered from Python (python_measure.h). Changed only with the GIL held.
+/// The registry every render of the module uses: the built-in measures, the plugins of
+/// IBATM_PLUGIN_PATH (loaded on first use), those of configs' `plugins:` lists and of
+/// loadPlugin, and the measures registered from Python (python_measure.h). Changed only
+/// with the GIL held.
 MeasureRegistry& moduleRegistry();
+
+/// Loads a measure plugin into moduleRegistry() (core/measure_plugin.h); returns the
+/// names it added (none when loaded before). @throw IoError naming the file.
+std::vector<std::string> loadPlugin(const std::string& path);
 
 }  // namespace ibatm::python

@@ -116,6 +116,11 @@ py::dict run(const std::string& experiment, const std::vector<std::pair<std::str
 void bindTools(py::module_& m)
 {
     m.def("_measures", &measures);
+    m.def("load_plugin", [](const std::filesystem::path& path) { return loadPlugin(path.string()); },
+          py::arg("path"),
+          "Loads a measure plugin (a .so built against ibatm's plugin API, see measures/README.md), as "
+          "`ibatm measures --plugin FILE` does; its measures are then usable by every render. Returns the "
+          "names it added (none when the file was loaded before). Raises ibatm.IoError naming the file.");
     m.def("_compare", &compare, py::arg("reference"), py::arg("test"), py::arg("peak"));
     m.def("_run", &run, py::arg("experiment"), py::arg("overrides"), py::arg("only"), py::arg("jobs"),
           py::arg("data_root"), py::arg("out_root"), py::arg("force"), py::arg("plots"));
