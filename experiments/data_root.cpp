@@ -1,5 +1,7 @@
 #include "experiments/data_root.h"
 
+#include "core/errors.h"
+
 #include <cstdlib>
 #include <filesystem>
 
@@ -48,6 +50,27 @@ bool isDataPath(const std::string& path) { return path.rfind(kDataPrefix, 0) == 
 std::string resolveDataPath(const DataRoot& root, const std::string& path)
 {
     return (fs::path(root.dir) / path.substr(std::string(kDataPrefix).size())).lexically_normal().string();
+}
+
+void resolveDataVolumePath(YAML::Node& root, const ConfigOrigin& origin, const std::string& cliValue,
+                           const std::string& configFile, const std::string& rootOption)
+{
+    YAML::Node vol = root["volume"];
+    if (!vol.IsMap() || !vol["path"].IsScalar() || !isDataPath(vol["path"].Scalar())) return;
+    const DataRoot dataRoot = findDataRoot(cliValue, configFile);
+    const std::string given = vol["path"].Scalar();
+    const std::string file = resolveDataPath(dataRoot, given);
+    std::error_code ec;
+    if (!dataRoot.exists || !fs::is_regular_file(file, ec)) {
+        const YAML::Mark m = vol["path"].Mark();
+        SourceLocation where{origin.file, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
+        if (origin.overridden.count("volume.path")) where = {"--set", 0, 0};
+        throw ConfigError(where, "volume.path",
+                          "\"" + given + "\": no such file under the data root " +
+                              (dataRoot.dir.empty() ? std::string("<none>") : dataRoot.dir) + " (" +
+                              dataRoot.source + "); give " + rootOption + " or set IBATM_DATA");
+    }
+    vol["path"] = file;
 }
 
 }  // namespace ibatm

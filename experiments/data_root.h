@@ -10,6 +10,10 @@
 /// says so in stdout, the montage and index.html.
 #pragma once
 
+#include "core/param_dict.h"
+
+#include <yaml-cpp/yaml.h>
+
 #include <string>
 
 namespace ibatm {
@@ -35,5 +39,14 @@ bool isDataPath(const std::string& path);
 
 /// The file `data:REL` names under `root` (no check that it exists).
 std::string resolveDataPath(const DataRoot& root, const std::string& path);
+
+/// Replaces a config's `volume.path: data:REL` with the file under the data root
+/// (findDataRoot(cliValue, configFile)); other paths are left as they are. A single
+/// render has no fallback volume, so a missing file is a config error naming the key's
+/// line in `origin.file` (or "--set" when overridden), ending with `rootOption`, how the
+/// caller gives a data root ("--data-root DIR", "data_root=DIR").
+/// @throw ConfigError when the file is not there.
+void resolveDataVolumePath(YAML::Node& root, const ConfigOrigin& origin, const std::string& cliValue,
+                           const std::string& configFile, const std::string& rootOption);
 
 }  // namespace ibatm

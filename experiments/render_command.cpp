@@ -161,23 +161,7 @@ RenderJob loadRenderJob(const std::string& path, const std::vector<std::string>&
     auto origin = std::make_shared<ConfigOrigin>();
     origin->file = path;
     for (const auto& o : overrides) applyOverride(root, o, *origin);
-    YAML::Node vol = root["volume"];
-    if (vol.IsMap() && vol["path"].IsScalar() && isDataPath(vol["path"].Scalar())) {
-        const DataRoot dataRoot = findDataRoot(dataRootOption, path);
-        const std::string given = vol["path"].Scalar();
-        const std::string file = resolveDataPath(dataRoot, given);
-        std::error_code ec;
-        if (!dataRoot.exists || !std::filesystem::is_regular_file(file, ec)) {
-            const YAML::Mark m = vol["path"].Mark();
-            SourceLocation where{path, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
-            if (origin->overridden.count("volume.path")) where = {"--set", 0, 0};
-            throw ConfigError(where, "volume.path",
-                              "\"" + given + "\": no such file under the data root " +
-                                  (dataRoot.dir.empty() ? std::string("<none>") : dataRoot.dir) + " (" +
-                                  dataRoot.source + "); give --data-root DIR or set IBATM_DATA");
-        }
-        vol["path"] = file;
-    }
+    resolveDataVolumePath(root, *origin, dataRootOption, path, "--data-root DIR");
     const std::string base = std::filesystem::path(path).parent_path().string();
     return loadRenderJob(root, origin, base.empty() ? "." : base, registry);
 }

@@ -13,24 +13,29 @@ namespace ibatm {
 
 namespace fs = std::filesystem;
 
+std::vector<StatsField> statsFields(const RenderStats& s, double loadMs)
+{
+    return {{"render_ms", s.renderMs},
+            {"load_ms", loadMs},
+            {"gradient_ms", s.gradientMs},
+            {"skip_grid_ms", s.skipGridMs},
+            {"bind_ms", s.bindMs},
+            {"threads", int64_t(s.threads)},
+            {"width", int64_t(s.width)},
+            {"height", int64_t(s.height)},
+            {"rays", s.rays},
+            {"samples_nominal", s.samplesNominal},
+            {"samples_evaluated", s.samplesEvaluated},
+            {"gradient_layout", s.gradientLayout},
+            {"volume_bytes", int64_t(s.volumeBytes)}};
+}
+
 std::string statsJson(const RenderStats& s, double loadMs)
 {
     JsonWriter j;
-    j.beginObject()
-        .field("render_ms", s.renderMs)
-        .field("load_ms", loadMs)
-        .field("gradient_ms", s.gradientMs)
-        .field("skip_grid_ms", s.skipGridMs)
-        .field("bind_ms", s.bindMs)
-        .field("threads", s.threads)
-        .field("width", s.width)
-        .field("height", s.height)
-        .field("rays", s.rays)
-        .field("samples_nominal", s.samplesNominal)
-        .field("samples_evaluated", s.samplesEvaluated)
-        .field("gradient_layout", s.gradientLayout)
-        .field("volume_bytes", int64_t(s.volumeBytes))
-        .endObject();
+    j.beginObject();
+    for (const auto& f : statsFields(s, loadMs)) std::visit([&](const auto& v) { j.field(f.key, v); }, f.value);
+    j.endObject();
     return j.str() + "\n";
 }
 

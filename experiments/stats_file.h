@@ -5,11 +5,23 @@
 #include "core/renderer.h"
 
 #include <string>
+#include <variant>
+#include <vector>
 
 namespace ibatm {
 
-/// The stats as one JSON object (render_ms, load_ms, gradient_ms, skip_grid_ms, bind_ms, threads, width,
-/// height, rays, samples_nominal, samples_evaluated, gradient_layout, volume_bytes).
+/// One key of the stats and its value.
+struct StatsField {
+    const char* key;
+    std::variant<double, int64_t, std::string> value;
+};
+
+/// The stats' keys in order (render_ms, load_ms, gradient_ms, skip_grid_ms, bind_ms, threads, width,
+/// height, rays, samples_nominal, samples_evaluated, gradient_layout, volume_bytes): the
+/// file's, and the Python module's stats dict.
+std::vector<StatsField> statsFields(const RenderStats& stats, double loadMs);
+
+/// The stats as one JSON object of statsFields().
 std::string statsJson(const RenderStats& stats, double loadMs);
 
 /// @throw IoError when the file's folder does not exist or is not writable.

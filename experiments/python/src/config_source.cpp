@@ -12,32 +12,6 @@ namespace fs = std::filesystem;
 
 namespace ibatm::python {
 
-namespace {
-
-/// `volume.path: data:...` resolved against the data root, as `ibatm render` does; a
-/// missing file is a config error naming the key's line and the data root.
-void resolveDataVolume(ConfigSource& c)
-{
-    YAML::Node vol = c.root["volume"];
-    if (!vol.IsMap() || !vol["path"].IsScalar() || !isDataPath(vol["path"].Scalar())) return;
-    const DataRoot dataRoot = findDataRoot(c.dataRoot, c.origin->file.front() == '<' ? "." : c.origin->file);
-    const std::string given = vol["path"].Scalar();
-    const std::string file = resolveDataPath(dataRoot, given);
-    std::error_code ec;
-    if (!dataRoot.exists || !fs::is_regular_file(file, ec)) {
-        const YAML::Mark m = vol["path"].Mark();
-        SourceLocation where{c.origin->file, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
-        if (c.origin->overridden.count("volume.path")) where = {"--set", 0, 0};
-        throw ConfigError(where, "volume.path",
-                          "\"" + given + "\": no such file under the data root " +
-                              (dataRoot.dir.empty() ? std::string("<none>") : dataRoot.dir) + " (" +
-                              dataRoot.source + "); give data_root=DIR or set IBATM_DATA");
-    }
-    vol["path"] = file;
-}
-
-}  // namespace
-
 MeasureRegistry& moduleRegistry()
 {
     // Never destroyed: its Python measures' factories must outlive the interpreter's exit.
@@ -100,7 +74,8 @@ RenderSettings parseSettings(const ConfigSource& config, YAML::Node* resolved)
 
 Volume loadConfigVolume(ConfigSource& c)
 {
-    resolveDataVolume(c);
+    resolveDataVolumePath(c.root, *c.origin, c.dataRoot, c.origin->file.front() == '<' ? "." : c.origin->file,
+                          "data_root=DIR");
     ParamDict dict(c.root, c.origin);
     if (!dict.has("volume")) throw dict.error("volume", "is required (a path or a generator)");
     ParamDict& vol = dict.child("volume");

@@ -6,6 +6,7 @@
 #include "core/batch_render.h"
 #include "core/errors.h"
 #include "core/tonemap.h"
+#include "experiments/stats_file.h"
 #include "images.h"
 #include "python_measure.h"
 #include "volume.h"
@@ -27,19 +28,7 @@ using Overrides = std::vector<std::pair<std::string, py::object>>;
 py::dict statsDict(const RenderStats& s, double loadMs)
 {
     py::dict d;  // the keys of `ibatm render --stats`
-    d["render_ms"] = s.renderMs;
-    d["load_ms"] = loadMs;
-    d["gradient_ms"] = s.gradientMs;
-    d["skip_grid_ms"] = s.skipGridMs;
-    d["bind_ms"] = s.bindMs;
-    d["threads"] = s.threads;
-    d["width"] = s.width;
-    d["height"] = s.height;
-    d["rays"] = s.rays;
-    d["samples_nominal"] = s.samplesNominal;
-    d["samples_evaluated"] = s.samplesEvaluated;
-    d["gradient_layout"] = s.gradientLayout;
-    d["volume_bytes"] = s.volumeBytes;
+    for (const auto& f : statsFields(s, loadMs)) std::visit([&](const auto& v) { d[f.key] = v; }, f.value);
     return d;
 }
 
