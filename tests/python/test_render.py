@@ -131,3 +131,18 @@ def test_the_gil_is_released_while_rendering(shepp):
         time.sleep(0.001)
     t.join()
     assert len(ticks) >= 10
+
+
+def test_the_images_are_the_renders_buffers_not_copies(shepp):
+    r = ibatm.render(small_config(), volume=shepp)
+    assert type(r.hdr.base).__name__ == "PyCapsule" and not r.hdr.flags.owndata
+    assert r.hdr.flags.c_contiguous and r.hdr.flags.writeable
+    copy = np.array(r.hdr)
+    assert (r.display == ibatm.tonemap(copy)).all()  # from the render's Image = from a copy
+    assert r.display.flags.owndata and r.display.dtype == np.uint8 and r.display.shape == (32, 40, 3)
+    # tonemap reads the array's memory, which is the Image's: a change shows.
+    r.hdr[:, :20] = 0
+    assert (ibatm.tonemap(r.hdr)[:, :20] == 0).all() and (ibatm.tonemap(r.hdr) == ibatm.tonemap(np.array(r.hdr))).all()
+    assert (ibatm.tonemap(r.hdr[:, 20:]) == r.display[:, 20:]).all()  # a part of it: converted
+    again = ibatm.render(small_config(), volume=shepp)
+    assert again.config is again.config and again.config == r.config  # converted once, on first use

@@ -35,16 +35,18 @@ class RenderResult:
     """One render; unpacks as ``hdr, display, stats, config = ibatm.render(...)``.
 
     hdr      float32 H x W x 4: the HDR colour and alpha, as `ibatm render` writes the EXR
+             (the render's own buffer, not a copy)
     display  uint8 H x W x 3: the tone-mapped image, as it writes the PNG (made on first
              use: tone mapping takes a few milliseconds at 512 x 512)
     stats    dict: the keys of `ibatm render --stats` (render_ms, samples_evaluated, ...)
-    config   dict: the resolved config (every key with the value used; no volume section)
+    config   dict: the resolved config (every key with the value used; no volume section;
+             converted on first use)
     """
 
-    __slots__ = ("hdr", "stats", "config", "_tonemap", "_display")
+    __slots__ = ("hdr", "stats", "_config", "_tonemap", "_display")
 
     def __init__(self, hdr, stats, config, tonemap_settings):
-        self.hdr, self.stats, self.config = hdr, stats, config
+        self.hdr, self.stats, self._config = hdr, stats, config
         self._tonemap, self._display = tonemap_settings, None
 
     @property
@@ -52,6 +54,12 @@ class RenderResult:
         if self._display is None:
             self._display = tonemap(self.hdr, *self._tonemap)
         return self._display
+
+    @property
+    def config(self):
+        if not isinstance(self._config, dict):
+            self._config = self._config.to_python()
+        return self._config
 
     def __iter__(self):
         return iter((self.hdr, self.display, self.stats, self.config))

@@ -10,12 +10,32 @@ namespace py = pybind11;
 
 namespace ibatm::python {
 
+namespace {
+
+constexpr const char* kImageCapsule = "ibatm.Image";
+
+}  // namespace
+
 py::array_t<float> toArray(Image&& image)
 {
     auto* owned = new Image(std::move(image));
-    py::capsule owner(owned, [](void* p) { delete static_cast<Image*>(p); });
+    py::capsule owner(owned, kImageCapsule, [](PyObject* capsule) {
+        delete static_cast<Image*>(PyCapsule_GetPointer(capsule, kImageCapsule));
+    });
     return py::array_t<float>({py::ssize_t(owned->height), py::ssize_t(owned->width), py::ssize_t(owned->channels)},
                               owned->pixels.data(), owner);
+}
+
+const Image* imageBehind(const py::array& array)
+{
+    const py::object base = array.base();
+    if (!PyCapsule_IsValid(base.ptr(), kImageCapsule)) return nullptr;
+    const auto* image = static_cast<const Image*>(PyCapsule_GetPointer(base.ptr(), kImageCapsule));
+    const bool whole = array.data() == image->pixels.data() && array.ndim() == 3 &&
+                       array.shape(0) == image->height && array.shape(1) == image->width &&
+                       array.shape(2) == image->channels && (array.flags() & py::array::c_style) &&
+                       array.dtype().is(py::dtype::of<float>());
+    return whole ? image : nullptr;
 }
 
 py::array_t<uint8_t> toDisplayBytes(const Image& display)

@@ -8,8 +8,13 @@
 
 namespace ibatm::python {
 
-/// The image as a float32 array that owns the pixels (moved, not copied).
+/// The image as a float32 array that owns the pixels (moved, not copied): the array's
+/// base is a capsule holding the Image.
 pybind11::array_t<float> toArray(Image&& image);
+
+/// The Image whose pixels a toArray array is (its whole buffer, unchanged in shape), or
+/// nullptr for any other array. Valid while the array lives.
+const Image* imageBehind(const pybind11::array& array);
 
 /// The display image as the PNG holds it: uint8, round(clamp(v, 0, 1) · 255) (core/image_io.h).
 pybind11::array_t<uint8_t> toDisplayBytes(const Image& display);

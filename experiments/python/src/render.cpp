@@ -16,6 +16,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <optional>
 
 namespace py = pybind11;
 
@@ -39,6 +41,19 @@ struct Rendered {
     ToneMapSettings tonemap;
 };
 
+/// Whether every value is finite (not Inf, not NaN: not all exponent bits set). Without
+/// branches, so that it vectorises: std::isfinite per value took 0.5 ms of a 512² image.
+bool allFinite(const std::vector<float>& values)
+{
+    uint32_t nonFinite = 0;
+    for (const float v : values) {
+        uint32_t bits;
+        std::memcpy(&bits, &v, sizeof bits);
+        nonFinite |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
+    }
+    return nonFinite == 0;
+}
+
 /// The render's outputs; the stats' precomputation times are the preparation's (the
 /// render found everything prepared).
 Rendered finish(RenderResult&& r, const RenderSettings& settings, const PreparedVolume& prepared)
@@ -46,28 +61,36 @@ Rendered finish(RenderResult&& r, const RenderSettings& settings, const Prepared
     r.stats.bindMs = prepared.bindMs;
     r.stats.gradientMs = prepared.gradientMs;
     r.stats.skipGridMs = prepared.skipGridMs;
-    for (const float v : r.image.pixels)  // as `ibatm render`: a NaN here is a bug, never a result
-        if (!std::isfinite(v)) throw std::logic_error("the render produced a non-finite value");
+    // As `ibatm render`: a NaN here is a bug, never a result.
+    if (!allFinite(r.image.pixels)) throw std::logic_error("the render produced a non-finite value");
     return {std::move(r.image), r.stats, settings.tonemap};
 }
 
+/// The resolved config, converted to Python values when first asked for.
+struct ResolvedConfig {
+    YAML::Node node;
+};
+
 /// (hdr, stats, resolved config, tonemap settings); the Python layer makes the display
-/// image from the last when it is first asked for (tone mapping 512² takes longer than
-/// the module's whole overhead may).
+/// image from the last, and the config dict, when first asked for (tone mapping 512²
+/// takes longer than the module's whole overhead may).
 py::tuple toPython(Rendered&& r, double loadMs, const YAML::Node& resolved)
 {
     const auto& tm = r.tonemap;
-    return py::make_tuple(toArray(std::move(r.hdr)), statsDict(r.stats, loadMs), fromYaml(resolved),
+    return py::make_tuple(toArray(std::move(r.hdr)), statsDict(r.stats, loadMs), ResolvedConfig{resolved},
                           py::make_tuple(tm.brightness, tm.contrast, tm.gamma));
 }
 
 py::array_t<uint8_t> displayOf(const py::array& hdr, double brightness, double contrast, double gamma)
 {
-    const Image image = fromArray(hdr, "hdr");
+    // A render's HDR array is its Image (toArray): tone-map that, not a copy of it.
+    const Image* image = imageBehind(hdr);
+    std::optional<Image> converted;
+    if (!image) image = &converted.emplace(fromArray(hdr, "hdr"));
     Image display;
     {
         py::gil_scoped_release release;
-        display = toneMap(image, brightness, contrast, gamma);
+        display = toneMap(*image, brightness, contrast, gamma);
     }
     return toDisplayBytes(display);
 }
@@ -147,6 +170,8 @@ py::list renderMany(int kind, py::handle source, const Overrides& overrides, con
 
 void bindRender(py::module_& m)
 {
+    py::class_<ResolvedConfig>(m, "_ResolvedConfig")
+        .def("to_python", [](const ResolvedConfig& c) { return fromYaml(c.node); });
     m.def("_render", &renderOne, py::arg("kind"), py::arg("source"), py::arg("overrides"), py::arg("volume"),
           py::arg("threads"), py::arg("data_root"));
     m.def("tonemap", &displayOf, py::arg("hdr"), py::arg("brightness") = 1.0, py::arg("contrast") = 1.0,
