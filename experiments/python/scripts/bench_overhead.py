@@ -77,7 +77,13 @@ def main():
     args = parser.parse_args()
 
     data = np.fromfile(args.raw, np.float32).reshape(256, 256, 256)
-    volume = ibatm.Volume(data)
+    made = {}
+    for copy in (True, None):
+        start = time.perf_counter()
+        volume = ibatm.Volume(data, copy=copy)
+        made[copy] = (time.perf_counter() - start) * 1e3
+    print("ibatm.Volume(array): %.1f ms (is_view %s); with copy=True: %.1f ms\n"
+          % (made[None], volume.is_view, made[True]))
     print("| mode | `ibatm render` render_ms (best / median) | `ibatm.render` wall ms (best / median) "
           "| its render_ms (best) | wall − its render_ms (best) | overhead (best / median) | `.display` ms (best) "
           "| same bits |")
