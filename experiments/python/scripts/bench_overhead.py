@@ -49,11 +49,12 @@ def cli_render(exe, raw, overrides, work, threads):
 
 def breakdown(volume, runs):
     """Best wall − render_ms of ibatm.render in steps from a minimal call to the benchmark's."""
-    def best(config, vol, size):
+    def best(config, vol, size, **more):
         b = float("inf")
         for _ in range(runs):
             start = time.perf_counter()
-            r = ibatm.render(config, volume=vol, compositing__mode="dvr", camera__width=size, camera__height=size)
+            r = ibatm.render(config, volume=vol, compositing__mode="dvr", camera__width=size, camera__height=size,
+                             **more)
             b = min(b, (time.perf_counter() - start) * 1e3 - r.stats["render_ms"])
         return b
     tiny = ibatm.Volume.load(generator="sphere", size=8)
@@ -61,7 +62,8 @@ def breakdown(volume, runs):
     steps = [("a dict config, 1 pixel, an 8^3 volume", best(inline, tiny, 1)),
              ("the config file instead", best(CONFIG, tiny, 1)),
              ("the 256^3 volume instead", best(CONFIG, volume, 1)),
-             ("512^2 pixels instead", best(CONFIG, volume, 512))]
+             ("512^2 pixels instead", best(CONFIG, volume, 512)),
+             ("and no skip cells (sampling.skipping off)", best(CONFIG, volume, 512, sampling__skipping=False))]
     print("\n| call | wall − render_ms, best of %d (ms) |\n|---|---|" % runs)
     for name, ms in steps:
         print("| %s | %.2f |" % (name, ms))
