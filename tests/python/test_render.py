@@ -146,3 +146,17 @@ def test_the_images_are_the_renders_buffers_not_copies(shepp):
     assert (ibatm.tonemap(r.hdr[:, 20:]) == r.display[:, 20:]).all()  # a part of it: converted
     again = ibatm.render(small_config(), volume=shepp)
     assert again.config is again.config and again.config == r.config  # converted once, on first use
+
+
+def test_the_finiteness_check_equals_numpys_on_random_bit_patterns():
+    rng = np.random.default_rng(7)
+    for n in (1, 7, 64, 1000, 4099):
+        bits = rng.integers(0, 2 ** 32, n, dtype=np.uint64).astype(np.uint32)
+        values = bits.view(np.float32)  # every class: NaNs, infinities, denormals, zeros
+        assert ibatm._ibatm._all_finite(values) == bool(np.isfinite(values).all())
+        finite = np.where(np.isfinite(values), values, np.float32(1e30))
+        assert ibatm._ibatm._all_finite(finite)
+        for special in (np.inf, -np.inf, np.nan):
+            one = finite.copy()
+            one[rng.integers(n)] = special
+            assert not ibatm._ibatm._all_finite(one)

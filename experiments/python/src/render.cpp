@@ -43,12 +43,12 @@ struct Rendered {
 
 /// Whether every value is finite (not Inf, not NaN: not all exponent bits set). Without
 /// branches, so that it vectorises: std::isfinite per value took 0.5 ms of a 512² image.
-bool allFinite(const std::vector<float>& values)
+bool allFinite(const float* values, size_t n)
 {
     uint32_t nonFinite = 0;
-    for (const float v : values) {
+    for (size_t i = 0; i < n; ++i) {
         uint32_t bits;
-        std::memcpy(&bits, &v, sizeof bits);
+        std::memcpy(&bits, &values[i], sizeof bits);
         nonFinite |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
     }
     return nonFinite == 0;
@@ -62,7 +62,7 @@ Rendered finish(RenderResult&& r, const RenderSettings& settings, const Prepared
     r.stats.gradientMs = prepared.gradientMs;
     r.stats.skipGridMs = prepared.skipGridMs;
     // As `ibatm render`: a NaN here is a bug, never a result.
-    if (!allFinite(r.image.pixels)) throw std::logic_error("the render produced a non-finite value");
+    if (!allFinite(r.image.pixels.data(), r.image.pixels.size())) throw std::logic_error("the render produced a non-finite value");
     return {std::move(r.image), r.stats, settings.tonemap};
 }
 
@@ -170,6 +170,9 @@ py::list renderMany(int kind, py::handle source, const Overrides& overrides, con
 
 void bindRender(py::module_& m)
 {
+    m.def("_all_finite", [](const py::array_t<float, py::array::c_style | py::array::forcecast>& a) {
+        return allFinite(a.data(), size_t(a.size()));
+    });  // for tests/python/test_render.py
     py::class_<ResolvedConfig>(m, "_ResolvedConfig")
         .def("to_python", [](const ResolvedConfig& c) { return fromYaml(c.node); });
     m.def("_render", &renderOne, py::arg("kind"), py::arg("source"), py::arg("overrides"), py::arg("volume"),
