@@ -176,3 +176,13 @@ def test_views_render_from_threads_after_the_array_is_dropped():
     assert all(same_bits(img, expected) for img in images)
     del vol, images  # the last reference may go from this thread: the array is released with the GIL
     gc.collect()
+
+
+def test_a_refused_view_does_not_keep_the_array():
+    data = inside_bigger_buffer(random_volume("float32", SHAPE))
+    owner = weakref.ref(data.base)
+    with pytest.raises(ibatm.ValueError, match="window"):
+        ibatm.Volume(data, window=(2, 1))  # refused after the view was made
+    del data
+    gc.collect()
+    assert owner() is None
