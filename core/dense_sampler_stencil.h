@@ -11,7 +11,9 @@
 /// as the packed layout's are. s is computed exactly as the value-only lane loop computes
 /// it (the same corners, operations and order), so it has the same bits. A sample reads
 /// 32 voxels (the 2 × 2 × 2 corners and their 24 outer neighbours): several times the
-/// packed layout's four 32-byte loads, for a quarter to a sixteenth of its memory.
+/// packed layout's four 32-byte loads, for a quarter to a sixteenth of its memory. The
+/// lane loops (dense_sampler_stencil_avx512.h, _avx2.h) run these operations 16 lanes at
+/// a time, with the same bits; this is their fallback and their reference.
 #pragma once
 
 #include "core/lane_grid.h"
