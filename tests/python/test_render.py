@@ -131,3 +131,32 @@ def test_the_gil_is_released_while_rendering(shepp):
         time.sleep(0.001)
     t.join()
     assert len(ticks) >= 10
+
+
+def test_the_images_are_the_renders_buffers_not_copies(shepp):
+    r = ibatm.render(small_config(), volume=shepp)
+    assert type(r.hdr.base).__name__ == "PyCapsule" and not r.hdr.flags.owndata
+    assert r.hdr.flags.c_contiguous and r.hdr.flags.writeable
+    copy = np.array(r.hdr)
+    assert (r.display == ibatm.tonemap(copy)).all()  # from the render's Image = from a copy
+    assert r.display.flags.owndata and r.display.dtype == np.uint8 and r.display.shape == (32, 40, 3)
+    # tonemap reads the array's memory, which is the Image's: a change shows.
+    r.hdr[:, :20] = 0
+    assert (ibatm.tonemap(r.hdr)[:, :20] == 0).all() and (ibatm.tonemap(r.hdr) == ibatm.tonemap(np.array(r.hdr))).all()
+    assert (ibatm.tonemap(r.hdr[:, 20:]) == r.display[:, 20:]).all()  # a part of it: converted
+    again = ibatm.render(small_config(), volume=shepp)
+    assert again.config is again.config and again.config == r.config  # converted once, on first use
+
+
+def test_the_finiteness_check_equals_numpys_on_random_bit_patterns():
+    rng = np.random.default_rng(7)
+    for n in (1, 7, 64, 1000, 4099):
+        bits = rng.integers(0, 2 ** 32, n, dtype=np.uint64).astype(np.uint32)
+        values = bits.view(np.float32)  # every class: NaNs, infinities, denormals, zeros
+        assert ibatm._ibatm._all_finite(values) == bool(np.isfinite(values).all())
+        finite = np.where(np.isfinite(values), values, np.float32(1e30))
+        assert ibatm._ibatm._all_finite(finite)
+        for special in (np.inf, -np.inf, np.nan):
+            one = finite.copy()
+            one[rng.integers(n)] = special
+            assert not ibatm._ibatm._all_finite(one)
