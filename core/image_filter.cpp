@@ -25,34 +25,43 @@ int borderIndex(int i, int n, Border border)
     return m < n ? m : period - 1 - m;
 }
 
-/// One 1D pass along x (alongX) or y, parallel over rows.
+/// One 1D pass along x (alongX) or y, parallel over rows. Each output is
+/// sum_j k[j] * in(x + j - r), summed in j order from 0.0 (this file is compiled without
+/// FMA contraction); the loops run j outer and x inner, over a border-padded row or
+/// over whole rows, so the compiler vectorises along x without changing that order.
 Plane correlate1d(const Plane& in, const std::vector<double>& kernel, bool alongX,
                   Border border)
 {
     if (kernel.size() % 2 != 1) throw ValueError("filter kernel must have odd length");
     const int r = static_cast<int>(kernel.size() / 2);
+    const int taps = 2 * r + 1;
     const int w = in.width;
     const int h = in.height;
-    Plane out(w, h);
+    Plane out(w, h);  // zero: each sum starts at 0.0
     tbb::parallel_for(
         tbb::blocked_range<int>(0, h), [&](const tbb::blocked_range<int>& rows) {
-            std::vector<int> idx(kernel.size());
+            std::vector<double> padded(alongX ? static_cast<std::size_t>(w) + 2 * r : 0);
+            std::vector<const double*> src(alongX ? 0 : taps);
             for (int y = rows.begin(); y != rows.end(); ++y) {
-                if (!alongX) {
-                    for (int j = 0; j <= 2 * r; ++j)
-                        idx[j] = borderIndex(y + j - r, h, border);
-                }
-                for (int x = 0; x < w; ++x) {
-                    double sum = 0.0;
-                    if (alongX) {
-                        for (int j = 0; j <= 2 * r; ++j)
-                            sum +=
-                                kernel[j] * in.at(borderIndex(x + j - r, w, border), y);
-                    } else {
-                        for (int j = 0; j <= 2 * r; ++j)
-                            sum += kernel[j] * in.at(x, idx[j]);
+                double* o = out.values.data() + static_cast<std::size_t>(y) * w;
+                if (alongX) {
+                    const double* row = in.values.data() + static_cast<std::size_t>(y) * w;
+                    for (int i = 0; i < w + 2 * r; ++i)
+                        padded[i] = row[borderIndex(i - r, w, border)];
+                    for (int j = 0; j < taps; ++j) {
+                        const double k = kernel[j];
+                        const double* p = padded.data() + j;
+                        for (int x = 0; x < w; ++x) o[x] += k * p[x];
                     }
-                    out.at(x, y) = sum;
+                } else {
+                    for (int j = 0; j < taps; ++j)
+                        src[j] = in.values.data() +
+                                 static_cast<std::size_t>(borderIndex(y + j - r, h, border)) * w;
+                    for (int j = 0; j < taps; ++j) {
+                        const double k = kernel[j];
+                        const double* p = src[j];
+                        for (int x = 0; x < w; ++x) o[x] += k * p[x];
+                    }
                 }
             }
         });

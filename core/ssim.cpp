@@ -33,16 +33,20 @@ Plane product(const Plane& a, const Plane& b)
     return p;
 }
 
-/// The cropped means of the SSIM and cs maps of one channel (scikit-image's algebra).
-SsimMeans channelSsim(const Plane& x, const Plane& y)
+const std::vector<double>& window()
 {
-    const std::vector<double> k = gaussianKernel(kSigma, kRadius);
-    const auto filter = [&k](const Plane& p) {
-        return correlateSeparable(p, k, k, Border::Reflect);
-    };
-    const Plane ux = filter(x), uy = filter(y);
-    const Plane uxx = filter(product(x, x)), uyy = filter(product(y, y)),
-                uxy = filter(product(x, y));
+    static const std::vector<double> k = gaussianKernel(kSigma, kRadius);
+    return k;
+}
+
+Plane filtered(const Plane& p) { return correlateSeparable(p, window(), window(), Border::Reflect); }
+
+/// The cropped means of the SSIM and cs maps of one channel (scikit-image's algebra),
+/// given the x side's filtered mean and second moment.
+SsimMeans channelSsim(const Plane& x, const Plane& ux, const Plane& uxx, const Plane& y)
+{
+    const Plane uy = filtered(y);
+    const Plane uyy = filtered(product(y, y)), uxy = filtered(product(x, y));
     Plane s(x.width, x.height), cs(x.width, x.height);
     for (std::size_t i = 0; i < s.values.size(); ++i) {
         const double mx = ux.values[i], my = uy.values[i];
@@ -55,6 +59,19 @@ SsimMeans channelSsim(const Plane& x, const Plane& y)
         cs.values[i] = a2 / b2;
     }
     return {croppedMean(s, kRadius), croppedMean(cs, kRadius)};
+}
+
+SsimMeans channelSsim(const Plane& x, const Plane& y)
+{
+    return channelSsim(x, filtered(x), filtered(product(x, x)), y);
+}
+
+/// Channel c of an RGB image equals channel c - 1.
+bool sameAsPrevious(const Image& rgb, int c)
+{
+    for (std::size_t i = 0; i < rgb.pixels.size(); i += 3)
+        if (rgb.pixels[i + c] != rgb.pixels[i + c - 1]) return false;
+    return true;
 }
 
 void requireAtLeast(const Image& a, int minSize, const char* metric)
@@ -85,14 +102,45 @@ Plane downsample(const Plane& p)
 
 }  // namespace
 
+SsimReference prepareSsim(const Image& reference)
+{
+    requireAtLeast(reference, 2 * kRadius + 1, "SSIM");
+    const Image rgb = toRgb(reference);
+    SsimReference r;
+    r.width = reference.width;
+    r.height = reference.height;
+    for (int c = 0; c < 3; ++c) {
+        r.sameAsPrevious[c] = c > 0 && sameAsPrevious(rgb, c);
+        if (r.sameAsPrevious[c]) continue;  // its planes stay empty: channel c - 1's serve
+        r.x[c] = planeOf(rgb, c);
+        r.ux[c] = filtered(r.x[c]);
+        r.uxx[c] = filtered(product(r.x[c], r.x[c]));
+    }
+    return r;
+}
+
+double ssim(const SsimReference& ref, const Image& b)
+{
+    if (ref.width != b.width || ref.height != b.height)
+        throw ValueError("images differ in size: " + std::to_string(ref.width) + "x" + std::to_string(ref.height) +
+                         " and " + std::to_string(b.width) + "x" + std::to_string(b.height));
+    const Image rb = toRgb(b);
+    double sum = 0.0, value = 0.0;
+    int source = 0;  // the reference channel whose planes channel c uses
+    for (int c = 0; c < 3; ++c) {
+        if (!ref.sameAsPrevious[c]) source = c;
+        // Equal channels on both sides give the same value: computed once, summed three times.
+        if (!(ref.sameAsPrevious[c] && sameAsPrevious(rb, c)))
+            value = channelSsim(ref.x[source], ref.ux[source], ref.uxx[source], planeOf(rb, c)).ssim;
+        sum += value;
+    }
+    return sum / 3.0;
+}
+
 double ssim(const Image& a, const Image& b)
 {
     requireSameSize(a, b);
-    requireAtLeast(a, 2 * kRadius + 1, "SSIM");
-    const Image ra = toRgb(a), rb = toRgb(b);
-    double sum = 0.0;
-    for (int c = 0; c < 3; ++c) sum += channelSsim(planeOf(ra, c), planeOf(rb, c)).ssim;
-    return sum / 3.0;
+    return ssim(prepareSsim(a), b);
 }
 
 double msSsim(const Image& a, const Image& b)

@@ -21,6 +21,9 @@
 #pragma once
 
 #include "core/image.h"
+#include "core/image_filter.h"
+
+#include <array>
 
 namespace ibatm {
 
@@ -31,6 +34,20 @@ constexpr int kMsSsimMinSize = 161;
 /// Mean SSIM over RGB (toRgb: alpha dropped, grey replicated), data range 1.
 /// @throw ValueError if sizes differ or either side is smaller than 11.
 double ssim(const Image& a, const Image& b);
+
+/// SSIM's reference half, for comparing many images with one reference: each RGB
+/// channel with its Gaussian mean and second moment. A channel equal to the one before
+/// it (a grey image) is marked so, and its SSIM is not computed again.
+/// ssim(prepareSsim(a), b) is ssim(a, b), bit for bit.
+struct SsimReference {
+    int width = 0, height = 0;
+    std::array<Plane, 3> x, ux, uxx;
+    std::array<bool, 3> sameAsPrevious{};  ///< channel c equals channel c - 1
+};
+/// @throw ValueError if either side is smaller than 11.
+SsimReference prepareSsim(const Image& reference);
+/// @throw ValueError if the sizes differ.
+double ssim(const SsimReference& reference, const Image& b);
 
 /// Five-scale MS-SSIM over RGB, data range 1 (convention in the file comment).
 /// @throw ValueError if sizes differ or either side is smaller than kMsSsimMinSize.

@@ -71,10 +71,14 @@ RunSummary runExperiment(const RunOptions& options)
 
     // --- reports ------------------------------------------------------------------------
     ReportContext ctx{plan, options, run, images, summary, out, started, t0, planMs,
-                      gitState(plan.repo.empty() ? sourceDir() : plan.repo), plan.notes, "", {}};
+                      gitState(plan.repo.empty() ? sourceDir() : plan.repo), plan.notes, "", {}, {}};
     for (size_t i = 0; i < plan.renders.size(); ++i)
         if (run.records[i].valid && !run.records[i].note.empty()) ctx.notes.insert(run.records[i].note);
-    for (const Report& report : standardReports()) report.write(ctx);
+    for (const Report& report : standardReports()) {
+        const auto t = RunClock::now();
+        report.write(ctx);
+        ctx.reportMs.emplace_back(report.name, msSince(t));
+    }
 
     summary.failed = int(summary.failures.size());
     summary.notes.insert(summary.notes.begin(), ctx.notes.begin(), ctx.notes.end());

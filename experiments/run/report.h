@@ -17,6 +17,7 @@
 #include <functional>
 #include <ostream>
 #include <set>
+#include <utility>
 #include <string>
 #include <vector>
 
@@ -44,6 +45,7 @@ struct ReportContext {
     std::set<std::string> notes;    ///< fallback volumes used (plan and records)
     std::string csvPath;            ///< metrics.csv, once written
     std::vector<HtmlSection> html;  ///< figures for index.html, in order
+    std::vector<std::pair<std::string, double>> reportMs;  ///< each report written so far, its wall time
 };
 
 struct Report {

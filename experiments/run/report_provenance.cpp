@@ -43,6 +43,9 @@ void writeProvenanceReport(ReportContext& ctx)
     j.field("plan", ctx.planMs).field("render", run.renderMs).field("write", run.writeMs);
     j.field("metrics", run.metricsMs).field("render_and_write_wall", run.wallMs);
     j.field("writers", run.writers);
+    j.key("reports").beginObject();  // wall times of the reports before this one
+    for (const auto& [name, ms] : ctx.reportMs) j.field(name, ms);
+    j.endObject();
     j.endObject();
     j.key("datasets").beginObject();
     std::map<std::string, std::string> datasets;

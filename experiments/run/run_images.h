@@ -10,6 +10,7 @@
 
 #include "core/flip.h"
 #include "core/image.h"
+#include "core/ssim.h"
 #include "experiments/run/run_plan.h"
 
 #include <condition_variable>
@@ -34,9 +35,17 @@ struct RenderImagePair {
         return mFlip;
     }
 
+    /// SSIM's half of the compared image as a reference, likewise.
+    const SsimReference& ssimReference(bool compareHdr) const
+    {
+        std::call_once(mSsimOnce, [&] { mSsim = prepareSsim(compareHdr ? hdr : display); });
+        return mSsim;
+    }
+
 private:
-    mutable std::once_flag mFlipOnce;
+    mutable std::once_flag mFlipOnce, mSsimOnce;
     mutable FlipReference mFlip;
+    mutable SsimReference mSsim;
 };
 
 class RenderImages {

@@ -43,7 +43,10 @@ std::map<std::string, double> computeMetrics(const ExperimentSpec& spec, const I
         }
         if (wanted("max_abs_error")) out["max_abs_error"] = maxAbsError(a, b);
         if (wanted("psnr")) out["psnr"] = psnr(a, b, defaultPeak(a));
-        if (wanted("ssim")) out["ssim"] = ssim(a, b);
+        if (wanted("ssim")) {
+            requireSameSize(a, b);
+            out["ssim"] = ssim(reference->ssimReference(spec.compareHdr), b);
+        }
         if (wanted("ms_ssim"))
             out["ms_ssim"] = a.width >= kMsSsimMinSize && a.height >= kMsSsimMinSize ? msSsim(a, b) : NAN;
         // Against the reference's display image, whatever `compare` says: it is the

@@ -1,15 +1,23 @@
 #!/usr/bin/python3
 """`ibatm run EXPERIMENT --force` end to end, builds side by side (interleaved, best of
 N wall times), then each build's outputs compared with the first's: metrics.csv without
-its time and hash columns, and every PNG and EXR byte for byte but for the EXR header's
-capDate (the time it was written).
+its time and hash columns (and `samples`, which a shared walk reports for the walk: its
+differences are counted apart), and every PNG and EXR pixel for pixel (read with
+OpenImageIO in the file's own type). EXRs within --exr-tolerance (renderBatch's contract:
+a shared walk is within 1e-6 of the separate render with skipping on) are counted apart.
+Files need not be equal byte for byte: encoders' compression may differ.
 
     sweep_end_to_end.py --build base=OLD/ibatm --build new=NEW/ibatm [--build ...]
                         [--runs 5] [--out DIR] [--experiment configs/ablations/weight_grid.yaml]
+                        [--exr-tolerance 1e-6]
 """
-import argparse, csv, os, re, resource, subprocess, sys, time
+import argparse, csv, os, resource, subprocess, sys, time
+
+import numpy as np
+import OpenImageIO as oiio
 
 TIME_COLUMNS = {"config_hash", "render_ms", "batch", "batch_size", "batch_ms"}
+WALK_COLUMNS = {"samples"}  # the samples the shared walk evaluated
 
 
 def run(exe, experiment, out):
@@ -23,29 +31,45 @@ def run(exe, experiment, out):
     return wall, cpu
 
 
-def blank(path):
-    data = open(path, "rb").read()
-    return re.sub(rb"capDate\0string\0....[^\0]{19}", b"capDate", data, count=1, flags=re.S)
+def pixels(path):
+    buf = oiio.ImageBuf(path)
+    return buf.get_pixels(buf.spec().format)
 
 
-def compare(a, b):
+def compare(a, b, exr_tolerance=1e-6):
+    """(rows, images, differences, walk-column differences, EXRs within the tolerance,
+    largest EXR difference)."""
     rows = lambda d: list(csv.DictReader(open(os.path.join(d, "metrics.csv"))))
     ra, rb = rows(a), rows(b)
     bad = [] if len(ra) == len(rb) else [f"{len(ra)} rows vs {len(rb)}"]
+    walk = 0
     for x, y in zip(ra, rb):
         for k in x.keys() & y.keys() - TIME_COLUMNS:
             if x[k] != y[k]:
-                bad.append(f"{x['name']} {k}: {x[k]} vs {y[k]}")
-    images = 0
+                if k in WALK_COLUMNS:
+                    walk += 1
+                else:
+                    bad.append(f"{x['name']} {k}: {x[k]} vs {y[k]}")
+    images, exr_close, exr_max = 0, 0, 0.0
     for root, _, files in os.walk(a):
         for f in files:
             if f.endswith((".png", ".exr")) and not f.startswith("."):
                 p = os.path.join(root, f)
                 q = os.path.join(b, os.path.relpath(p, a))
                 images += 1
-                if not os.path.exists(q) or blank(p) != blank(q):
+                pa = pixels(p)
+                pb = pixels(q) if os.path.exists(q) else None
+                if pb is None or pa.shape != pb.shape:
                     bad.append("image " + os.path.relpath(p, a))
-    return len(ra), images, bad
+                elif not np.array_equal(pa, pb):
+                    d = float(np.max(np.abs(pa.astype(np.float64) - pb)))
+                    if f.endswith(".exr"):
+                        exr_max = max(exr_max, d)
+                    if f.endswith(".exr") and d <= exr_tolerance:
+                        exr_close += 1
+                    else:
+                        bad.append(f"image {os.path.relpath(p, a)} (max difference {d:.3g})")
+    return len(ra), images, bad, walk, exr_close, exr_max
 
 
 def main():
@@ -54,6 +78,7 @@ def main():
     ap.add_argument("--experiment", default="configs/ablations/weight_grid.yaml")
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--out", default="/tmp/ibatm_sweep_end_to_end")
+    ap.add_argument("--exr-tolerance", type=float, default=1e-6)
     args = ap.parse_args()
     builds = [b.split("=", 1) for b in args.build]
     name = os.path.splitext(os.path.basename(args.experiment))[0]
@@ -72,8 +97,11 @@ def main():
               f"{best[first] / best[label]:.2f}x {first} (best wall)")
     status = 0
     for label, _ in builds[1:]:
-        n, images, bad = compare(os.path.join(args.out, first, name), os.path.join(args.out, label, name))
-        print(f"{label} vs {first}: {n} rows, {images} images compared, {len(bad)} differences")
+        n, images, bad, walk, close, exr_max = compare(os.path.join(args.out, first, name),
+                                                       os.path.join(args.out, label, name), args.exr_tolerance)
+        print(f"{label} vs {first}: {n} rows, {images} images compared, {len(bad)} differences;"
+              f" {close} EXRs within {args.exr_tolerance:g} (largest {exr_max:.3g});"
+              f" {walk} rows with other {'/'.join(sorted(WALK_COLUMNS))}")
         for b in bad[:10]:
             print("  differs:", b)
         status |= 1 if bad else 0

@@ -16,6 +16,8 @@
 #include <tbb/global_control.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <random>
 #include <string>
@@ -279,4 +281,109 @@ TEST(Flip, OnePreparedReferenceServesManyTests)
     }
     EXPECT_THROW(flip(prepared, Image(41, 30, 3)), ValueError);
     EXPECT_THROW(prepareFlip(ref, -1.0), ValueError);
+}
+
+namespace {
+
+/// Random values in [0, 1]; grey: every pixel's channels equal.
+Image randomImage(int w, int h, unsigned seed, bool grey)
+{
+    std::mt19937 rng(seed);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    Image img(w, h, 3);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const float g = unit(rng);
+            for (int c = 0; c < 3; ++c) img.at(x, y, c) = grey ? g : unit(rng);
+        }
+    return img;
+}
+
+/// scipy.ndimage's index maps, written out independently of core/image_filter.cpp.
+int reflectIndex(int i, int n)
+{
+    while (i < 0 || i >= n) i = i < 0 ? -i - 1 : 2 * n - i - 1;
+    return i;
+}
+
+/// Mean SSIM over RGB with direct 2D window sums over the cropped region, where every
+/// window lies inside the image (float64, the textbook formula).
+double directSsim(const Image& a, const Image& b)
+{
+    const std::vector<double> k = gaussianKernel(1.5, 5);
+    const double c1 = 1e-4, c2 = 9e-4;
+    double total = 0.0;
+    for (int c = 0; c < 3; ++c) {
+        double sum = 0.0;
+        for (int y = 5; y < a.height - 5; ++y)
+            for (int x = 5; x < a.width - 5; ++x) {
+                double mx = 0, my = 0, mxx = 0, myy = 0, mxy = 0;
+                for (int j = -5; j <= 5; ++j)
+                    for (int i = -5; i <= 5; ++i) {
+                        const double w = k[size_t(i + 5)] * k[size_t(j + 5)];
+                        const double u = a.at(x + i, y + j, c), v = b.at(x + i, y + j, c);
+                        mx += w * u, my += w * v, mxx += w * u * u, myy += w * v * v, mxy += w * u * v;
+                    }
+                const double vx = mxx - mx * mx, vy = myy - my * my, vxy = mxy - mx * my;
+                sum += (2 * mx * my + c1) * (2 * vxy + c2) / ((mx * mx + my * my + c1) * (vx + vy + c2));
+            }
+        total += sum / (double(a.width - 10) * (a.height - 10));
+    }
+    return total / 3;
+}
+
+}  // namespace
+
+TEST(ImageFilter, CorrelateSeparableMatchesDirectSumsOnRandomPlanes)
+{
+    // The vectorised passes against a direct float64 double loop, for both borders,
+    // kernels wider than the plane (reflect over several periods) and odd sizes.
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<double> unit(-1.0, 1.0);
+    for (const auto& [w, h, r] : {std::array{37, 23, 5}, std::array{3, 7, 6}, std::array{128, 5, 10},
+                                  std::array{1, 1, 2}}) {
+        Plane in(w, h);
+        for (double& v : in.values) v = unit(rng);
+        std::vector<double> kx(size_t(2 * r + 1)), ky(kx.size());
+        for (double& v : kx) v = unit(rng);
+        for (double& v : ky) v = unit(rng);
+        for (const Border border : {Border::Reflect, Border::Replicate}) {
+            const auto index = [&](int i, int n) {
+                return border == Border::Reflect ? reflectIndex(i, n) : std::clamp(i, 0, n - 1);
+            };
+            const Plane out = correlateSeparable(in, kx, ky, border);
+            for (int y = 0; y < h; ++y)
+                for (int x = 0; x < w; ++x) {
+                    double want = 0.0;
+                    for (int j = -r; j <= r; ++j)
+                        for (int i = -r; i <= r; ++i)
+                            want += kx[size_t(i + r)] * ky[size_t(j + r)] * in.at(index(x + i, w), index(y + j, h));
+                    EXPECT_NEAR(out.at(x, y), want, 1e-12) << w << "x" << h << " r " << r << " at " << x << "," << y;
+                }
+        }
+    }
+}
+
+TEST(Ssim, PreparedReferenceMatchesDirectSsimOnRandomImages)
+{
+    // One reference's half computed once serves many tests, bit for bit the one-call
+    // SSIM, and both within 1e-12 of the direct 2D window sums; grey images (whose
+    // channels are computed once) and colour ones, on either side.
+    for (const bool greyRef : {true, false}) {
+        const Image ref = randomImage(29, 21, greyRef ? 1 : 2, greyRef);
+        const SsimReference prepared = prepareSsim(ref);
+        for (unsigned seed = 3; seed <= 6; ++seed) {
+            const bool greyTest = seed % 2 == 1;
+            // Half noise, half the reference: SSIM well away from 0 and 1.
+            Image test = randomImage(29, 21, seed, greyTest);
+            for (size_t i = 0; i < test.pixels.size(); ++i)
+                test.pixels[i] = 0.5f * (test.pixels[i] + ref.pixels[greyTest ? i - i % 3 : i]);
+            const double reused = ssim(prepared, test);
+            EXPECT_EQ(reused, ssim(ref, test));
+            EXPECT_NEAR(reused, directSsim(ref, test), 1e-12) << greyRef << greyTest;
+        }
+        EXPECT_EQ(ssim(prepared, ref), 1.0);
+    }
+    EXPECT_THROW(ssim(prepareSsim(randomImage(29, 21, 1, true)), Image(30, 21, 3)), ValueError);
+    EXPECT_THROW(prepareSsim(Image(10, 40, 3)), ValueError);
 }
