@@ -47,7 +47,8 @@ RunSummary runExperiment(const RunOptions& options)
     summary.skipped = int(plan.count(PlannedRender::Action::UpToDate));
     if (summary.skipped > 0) out << summary.skipped << " renders up to date (same config hash), skipped\n";
 
-    // --- render, write, metrics -------------------------------------------------------
+    // --- render, write, metrics (the plot script loads meanwhile) ------------------------
+    PlotJobs plots(plan.spec, summary.outDir, options.plots && !options.shard);
     RenderImages images(plan, plan.spec.compareHdr);
     RunExecution run = executeRun(plan, options, images, out);
     summary.rendered = int(std::count(run.status.begin(), run.status.end(), "rendered"));
@@ -71,7 +72,7 @@ RunSummary runExperiment(const RunOptions& options)
 
     // --- reports ------------------------------------------------------------------------
     ReportContext ctx{plan, options, run, images, summary, out, started, t0, planMs,
-                      gitState(plan.repo.empty() ? sourceDir() : plan.repo), plan.notes, "", {}, {}};
+                      gitState(plan.repo.empty() ? sourceDir() : plan.repo), plan.notes, "", "", "", &plots, {}, {}};
     for (size_t i = 0; i < plan.renders.size(); ++i)
         if (run.records[i].valid && !run.records[i].note.empty()) ctx.notes.insert(run.records[i].note);
     for (const Report& report : standardReports()) {

@@ -4,6 +4,8 @@ experiment's `plots` list (experiments/experiment.h). Needs Debian's python3-mat
 so it runs with /usr/bin/python3 (IBATM_PYTHON overrides).
 
     plot_experiment.py --csv results/X/metrics.csv --spec '{"kind": "curves", ...}' --out P.png
+    plot_experiment.py --wait --spec ... --out P.png   # loads, then reads the csv's path from
+                                                      # stdin (its end: exits, plotting nothing)
 
 kinds (keys of the spec; scalars arrive as strings, true/false as booleans):
   curves   x: a column, or a glob ("compositing.weights.*") meaning the one matching
@@ -168,10 +170,18 @@ def save(fig, out):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--csv", required=True)
+    ap.add_argument("--csv")
+    ap.add_argument("--wait", action="store_true",
+                    help="read the csv's path from stdin (ibatm run starts the script before the csv exists)")
     ap.add_argument("--spec", required=True, help="the plot's map from the experiment file, as JSON")
     ap.add_argument("--out", required=True)
     a = ap.parse_args()
+    if a.wait:
+        a.csv = sys.stdin.readline().rstrip("\n")
+        if not a.csv:
+            return
+    elif not a.csv:
+        ap.error("--csv or --wait is required")
     spec = json.loads(a.spec)
     rows = read_rows(a.csv)
     {"curves": plot_curves, "heatmap": plot_heatmap}[spec.get("kind", "curves")](rows, spec, a.out)

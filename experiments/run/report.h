@@ -9,6 +9,7 @@
 #pragma once
 
 #include "experiments/provenance.h"
+#include "experiments/run/plot_jobs.h"
 #include "experiments/run/run_executor.h"
 #include "experiments/run/run_images.h"
 #include "experiments/run/run_plan.h"
@@ -44,6 +45,8 @@ struct ReportContext {
     GitState git;
     std::set<std::string> notes;    ///< fallback volumes used (plan and records)
     std::string csvPath;            ///< metrics.csv, once written
+    std::string csvText, csvStable; ///< its text, and the same with the time columns empty
+    PlotJobs* plots = nullptr;      ///< the plot processes, started before the renders
     std::vector<HtmlSection> html;  ///< figures for index.html, in order
     std::vector<std::pair<std::string, double>> reportMs;  ///< each report written so far, its wall time
 };
@@ -53,14 +56,16 @@ struct Report {
     std::function<void(ReportContext&)> write;
 };
 
-/// sequences, metrics.csv, montage, plots, provenance.json, index.html: in this order.
+/// sequences, metrics.csv, plots (started), montage, plots (finished), provenance.json,
+/// index.html: in this order.
 std::vector<Report> standardReports();
 
 // The reports, one file each.
 void writeSequencesReport(ReportContext& ctx);  ///< also adds flicker metrics to the records
 void writeMetricsCsv(ReportContext& ctx);
 void writeMontageReport(ReportContext& ctx);
-void writePlotsReport(ReportContext& ctx);
+void startPlotsReport(ReportContext& ctx);   ///< the plots draw while the montage is made
+void finishPlotsReport(ReportContext& ctx);
 void writeProvenanceReport(ReportContext& ctx);
 void writeHtmlReport(ReportContext& ctx);
 

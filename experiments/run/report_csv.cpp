@@ -63,11 +63,22 @@ std::vector<std::string> csvRow(const ExperimentSpec& spec, const PlannedRender&
 void writeMetricsCsv(ReportContext& ctx)
 {
     const ExperimentSpec& spec = ctx.plan.spec;
-    std::string csv = joinCsv(csvHeader(spec));
-    for (size_t i = 0; i < ctx.plan.renders.size(); ++i)
-        if (ctx.run.records[i].valid) csv += joinCsv(csvRow(spec, ctx.plan.renders[i], ctx.run.records[i]));
+    const std::vector<std::string> header = csvHeader(spec);
+    std::vector<size_t> timeColumns;  // what changes from run to run with the same configs
+    for (size_t k = 0; k < header.size(); ++k)
+        if (header[k] == "render_ms" || header[k] == "batch_ms") timeColumns.push_back(k);
+    std::string csv = joinCsv(header), stable = csv;
+    for (size_t i = 0; i < ctx.plan.renders.size(); ++i) {
+        if (!ctx.run.records[i].valid) continue;
+        std::vector<std::string> row = csvRow(spec, ctx.plan.renders[i], ctx.run.records[i]);
+        csv += joinCsv(row);
+        for (size_t k : timeColumns) row[k].clear();
+        stable += joinCsv(row);
+    }
     ctx.csvPath = (std::filesystem::path(ctx.summary.outDir) / "metrics.csv").string();
     writeTextAtomic(ctx.csvPath, csv);
+    ctx.csvText = std::move(csv);
+    ctx.csvStable = std::move(stable);
 }
 
 }  // namespace ibatm

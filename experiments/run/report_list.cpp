@@ -7,8 +7,9 @@ std::vector<Report> standardReports()
 {
     return {{"sequences", writeSequencesReport},
             {"metrics.csv", writeMetricsCsv},
+            {"plots", startPlotsReport},
             {"montage", writeMontageReport},
-            {"plots", writePlotsReport},
+            {"plots_finish", finishPlotsReport},
             {"provenance", writeProvenanceReport},
             {"index.html", writeHtmlReport}};
 }
