@@ -50,7 +50,13 @@ RunSummary runExperiment(const RunOptions& options)
     // --- render, write, metrics (the plot script loads meanwhile) ------------------------
     PlotJobs plots(plan.spec, summary.outDir, options.plots && !options.shard);
     RenderImages images(plan, plan.spec.compareHdr);
-    RunExecution run = executeRun(plan, options, images, out);
+    // The writers scale the montage's panels unless a montage with its inputs is there
+    // (the same one, most likely: then OpenImageIO is never loaded).
+    std::error_code ec;
+    const bool montagePanels = plan.spec.montage.enabled && !options.shard &&
+                               !(std::filesystem::exists(std::filesystem::path(summary.outDir) / "montage.png", ec) &&
+                                 std::filesystem::exists(montageInputsFile(summary.outDir), ec));
+    RunExecution run = executeRun(plan, options, images, out, montagePanels);
     summary.rendered = int(std::count(run.status.begin(), run.status.end(), "rendered"));
     summary.copied = int(std::count(run.status.begin(), run.status.end(), "copied"));
     summary.failures = run.failures;

@@ -96,7 +96,23 @@ void paste(Image& page, int x0, int y0, const Image& src)
         }
 }
 
+int panelHeightFor(int srcW, int srcH, int panelW) { return std::max(1, int(std::lround(double(srcH) * panelW / srcW))); }
+
+/// The RGB image scaled to panelW × panelH.
+Image panelPixels(const Image& image, int panelW, int panelH)
+{
+    Image rgb = toRgb(image);
+    return rgb.width == panelW && rgb.height == panelH ? rgb : oiioResize(rgb, panelW, panelH);
+}
+
 }  // namespace
+
+Image montagePanelImage(const Image& image, int panelWidth)
+{
+    if (image.width <= 0 || image.height <= 0) return Image();
+    const int panelW = panelWidth > 0 ? panelWidth : image.width;
+    return panelPixels(image, panelW, panelHeightFor(image.width, image.height, panelW));
+}
 
 std::string montageFont(bool bold)
 {
@@ -177,7 +193,7 @@ Image renderMontage(const std::vector<MontagePanel>& panels, const MontageOption
         }
     if (srcW == 0) srcW = srcH = std::max(options.panelWidth, 64);
     const int panelW = options.panelWidth > 0 ? options.panelWidth : srcW;
-    const int panelH = std::max(1, int(std::lround(double(srcH) * panelW / srcW)));
+    const int panelH = panelHeightFor(srcW, srcH, panelW);
 
     // --- captions and note, wrapped, decide the layout ---------------------------------
     TextDrawer text;
@@ -202,10 +218,10 @@ Image renderMontage(const std::vector<MontagePanel>& panels, const MontageOption
     for (int i = 0; i < n; ++i) {
         const Rect& r = L.panels[size_t(i)];
         const MontagePanel& p = panels[size_t(i)];
-        if (p.image.width > 0) {
-            const Image rgb = toRgb(p.image);
-            paste(page, r.x, r.y,
-                  rgb.width == panelW && rgb.height == panelH ? rgb : oiioResize(rgb, panelW, panelH));
+        if (p.image.width > 0 && p.thumbnail.width == panelW && p.thumbnail.height == panelH) {
+            paste(page, r.x, r.y, p.thumbnail);
+        } else if (p.image.width > 0) {
+            paste(page, r.x, r.y, panelPixels(p.image, panelW, panelH));
         } else {
             fill(page, grey, r);
         }

@@ -23,6 +23,9 @@ struct MontagePanel {
     Image image;          ///< RGB display image; empty (0 × 0) leaves the slot blank
     std::string letter;   ///< "A" (list layout) or ""
     std::string caption;  ///< wrapped to the panel width
+    /// montagePanelImage(image, …) made beforehand (a run's writers make them while it
+    /// renders); used when its size is the montage's panel size, else `image` is scaled.
+    Image thumbnail;
 };
 
 struct MontageOptions {
@@ -65,6 +68,11 @@ MontageLayout layoutMontage(int n, int panelW, int panelH, int captionLines, int
 /// and `warning` says why (the montage is still written).
 Image renderMontage(const std::vector<MontagePanel>& panels, const MontageOptions& options,
                     std::string* warning = nullptr);
+
+/// What a montage whose panels are @a panelWidth wide (0: the image's width) pastes for
+/// @a image when its panel size comes from this image: the RGB image scaled to that
+/// width, keeping its aspect ratio.
+Image montagePanelImage(const Image& image, int panelWidth);
 
 /// The font file used for captions (the first of DejaVu Sans' Debian paths that exists,
 /// or "" to let OpenImageIO search its font path).

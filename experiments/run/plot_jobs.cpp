@@ -136,6 +136,7 @@ void PlotJobs::go(const std::string& csv, const std::string& csvText, const std:
             continue;
         }
         job.told = true;
+        fs::remove(job.inputsFile, ec);  // no inputs file may name a PNG being replaced
         if (job.pid < 0) {
             job.error = spawn(job, csv, false);
         } else {

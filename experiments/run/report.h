@@ -73,6 +73,9 @@ void writeHtmlReport(ReportContext& ctx);
 std::vector<std::string> csvHeader(const ExperimentSpec& spec);
 std::vector<std::string> csvRow(const ExperimentSpec& spec, const PlannedRender& p, const Record& r);
 
+/// The hash of the inputs of the montage.png beside it (report_montage.cpp).
+std::string montageInputsFile(const std::string& outDir);
+
 /// Text with <, >, & and " escaped for HTML.
 std::string htmlEscape(const std::string& s);
 

@@ -5,6 +5,7 @@
 #include "core/tonemap.h"
 #include "experiments/cluster/cores.h"
 #include "experiments/cluster/shard_report.h"
+#include "experiments/montage.h"
 #include "experiments/run/render_queue.h"
 #include "experiments/run/run_metrics.h"
 #include "experiments/run/run_progress.h"
@@ -46,8 +47,9 @@ void copyFileAtomic(const fs::path& from, const fs::path& to)
 
 class Executor {
 public:
-    Executor(const RunPlan& plan, const RunOptions& options, RenderImages& images, std::ostream& out)
-        : mPlan(plan), mSpec(plan.spec), mImages(images), mMetricsKey(metricsKey(plan.spec)),
+    Executor(const RunPlan& plan, const RunOptions& options, RenderImages& images, std::ostream& out,
+             bool montagePanels)
+        : mMontagePanels(montagePanels), mPlan(plan), mSpec(plan.spec), mImages(images), mMetricsKey(metricsKey(plan.spec)),
           mProgress(out, int(plan.count(Action::Render) + plan.count(Action::Copy)), options.progressBar),
           mQueue(kQueueBytes),
           mOrigin{hostName(), options.shard ? options.shard->text() : ""}, mSharded(options.shard.has_value())
@@ -224,8 +226,9 @@ private:
             metricsNow(i, r, shown, hdr);
             const double metricsMs = msSince(m);
             const auto w = RunClock::now();
+            Image thumbnail = montagePanel(p, shown);
             writeRecord(p.dir, p.name(), r);  // last: the commit marker
-            mImages.put(i, shown, hdr);
+            mImages.put(i, shown, hdr, std::move(thumbnail));
             std::lock_guard lock(mMutex);
             mRun.records[i] = r;
             mRun.status[i] = "rendered";
@@ -237,6 +240,19 @@ private:
             return;
         }
         mProgress.done(p.name(), formatNumber("%.0f ms", item.result.stats.renderMs));
+    }
+
+    /// The montage's panel of a render, scaled here while the next batch renders; empty
+    /// when the montage does not show it or the scaling failed (the montage tries again
+    /// and reports why).
+    Image montagePanel(const PlannedRender& p, const Image& shown) const
+    {
+        if (!mMontagePanels || p.variant->isReference) return Image();
+        try {
+            return montagePanelImage(shown, mSpec.montage.panelWidth);
+        } catch (const std::exception&) {
+            return Image();
+        }
     }
 
     /// The metrics of a render just made, when its reference is rendered in this run or
@@ -333,6 +349,7 @@ private:
         }
     }
 
+    const bool mMontagePanels;
     const RunPlan& mPlan;
     const ExperimentSpec& mSpec;
     RenderImages& mImages;
@@ -351,9 +368,10 @@ private:
 
 }  // namespace
 
-RunExecution executeRun(const RunPlan& plan, const RunOptions& options, RenderImages& images, std::ostream& out)
+RunExecution executeRun(const RunPlan& plan, const RunOptions& options, RenderImages& images, std::ostream& out,
+                        bool montagePanels)
 {
-    return Executor(plan, options, images, out).run();
+    return Executor(plan, options, images, out, montagePanels).run();
 }
 
 }  // namespace ibatm

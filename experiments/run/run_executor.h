@@ -35,7 +35,9 @@ struct RunExecution {
 
 /// Renders and writes every render the plan marks Render, copies the Copy ones, and
 /// brings every record's metrics up to date. Failures of single renders are recorded
-/// in the result, never thrown.
-RunExecution executeRun(const RunPlan& plan, const RunOptions& options, RenderImages& images, std::ostream& out);
+/// in the result, never thrown. With montagePanels the writers also scale each render's
+/// montage panel (RenderImages::thumbnail).
+RunExecution executeRun(const RunPlan& plan, const RunOptions& options, RenderImages& images, std::ostream& out,
+                        bool montagePanels = false);
 
 }  // namespace ibatm

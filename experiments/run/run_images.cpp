@@ -40,7 +40,7 @@ Image pngQuantized(const Image& display)
 
 RenderImages::RenderImages(const RunPlan& plan, bool keepHdr, size_t budgetBytes)
     : mPlan(plan), mKeepHdr(keepHdr), mBudget(budgetBytes), mState(plan.renders.size(), State::OnDisk),
-      mImages(plan.renders.size())
+      mImages(plan.renders.size()), mThumbnails(plan.renders.size())
 {
 }
 
@@ -50,11 +50,12 @@ void RenderImages::expect(size_t i)
     mState[i] = State::Expected;
 }
 
-void RenderImages::put(size_t i, const Image& display, const Image& hdr)
+void RenderImages::put(size_t i, const Image& display, const Image& hdr, Image thumbnail)
 {
     const size_t bytes = bytesOf(display) + (mKeepHdr ? bytesOf(hdr) : 0);
     {
         std::lock_guard lock(mMutex);
+        mThumbnails[i] = std::move(thumbnail);
         if (mPlan.renders[i].referenced || mUsed + bytes <= mBudget) {
             auto pair = std::make_shared<RenderImagePair>();
             pair->display = display;
@@ -77,6 +78,12 @@ void RenderImages::fail(size_t i)
         mImages[i].reset();
     }
     mChanged.notify_all();
+}
+
+Image RenderImages::thumbnail(size_t i)
+{
+    std::lock_guard lock(mMutex);
+    return mThumbnails[i];
 }
 
 std::shared_ptr<const RenderImagePair> RenderImages::get(size_t i)

@@ -55,14 +55,17 @@ public:
 
     /// Render `i` will be rendered in this run: get(i) waits for it.
     void expect(size_t i);
-    /// Render `i` is written; its images (kept when referenced or within the budget).
-    void put(size_t i, const Image& display, const Image& hdr);
+    /// Render `i` is written; its images (kept when referenced or within the budget)
+    /// and its montage panel (experiments/montage.h montagePanelImage; always kept).
+    void put(size_t i, const Image& display, const Image& hdr, Image thumbnail = Image());
     /// Render `i` failed: get(i) returns nullptr.
     void fail(size_t i);
 
     /// The images of render `i`: waits while it is expected and not done; reads its
     /// files when it was not kept. nullptr when it failed. @throw IoError on a bad file.
     std::shared_ptr<const RenderImagePair> get(size_t i);
+    /// The montage panel put() was given for render `i` (empty when none).
+    Image thumbnail(size_t i);
 
 private:
     enum class State { OnDisk, Expected, Kept, Failed };
@@ -73,6 +76,7 @@ private:
     std::condition_variable mChanged;
     std::vector<State> mState;
     std::vector<std::shared_ptr<const RenderImagePair>> mImages;
+    std::vector<Image> mThumbnails;
 };
 
 }  // namespace ibatm

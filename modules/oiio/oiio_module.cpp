@@ -72,7 +72,9 @@ int resize(const float* src, int srcWidth, int srcHeight, float* dst, int dstWid
 try {
     const OIIO::ImageBuf from = wrapRgb(const_cast<float*>(src), srcWidth, srcHeight);
     OIIO::ImageBuf to = wrapRgb(dst, dstWidth, dstHeight);
-    if (!OIIO::ImageBufAlgo::resize(to, from)) return fail(error, errorSize, to.geterror());
+    // One thread: a montage's panels are scaled by several callers at once, and each
+    // pixel is the same whatever the threads (OpenImageIO's pool only added waits).
+    if (!OIIO::ImageBufAlgo::resize(to, from, "", 0.0f, OIIO::ROI(), 1)) return fail(error, errorSize, to.geterror());
     return 0;
 } catch (const std::exception& e) {
     return fail(error, errorSize, e.what());
