@@ -9,9 +9,9 @@ Files need not be equal byte for byte: encoders' compression may differ.
 
     sweep_end_to_end.py --build base=OLD/ibatm --build new=NEW/ibatm [--build ...]
                         [--runs 5] [--out DIR] [--experiment configs/ablations/weight_grid.yaml]
-                        [--exr-tolerance 1e-6]
+                        [--exr-tolerance 1e-6] [--fresh]
 """
-import argparse, csv, os, resource, subprocess, sys, time
+import argparse, csv, os, resource, shutil, subprocess, sys, time
 
 import numpy as np
 import OpenImageIO as oiio
@@ -20,7 +20,9 @@ TIME_COLUMNS = {"config_hash", "render_ms", "batch", "batch_size", "batch_ms"}
 WALK_COLUMNS = {"samples"}  # the samples the shared walk evaluated
 
 
-def run(exe, experiment, out):
+def run(exe, experiment, out, fresh):
+    if fresh:  # nothing of an earlier run to reuse (plots, montage)
+        shutil.rmtree(out, ignore_errors=True)
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.monotonic()
     subprocess.run([exe, "run", experiment, "--force", "--out", out], check=True,
@@ -79,13 +81,15 @@ def main():
     ap.add_argument("--runs", type=int, default=5)
     ap.add_argument("--out", default="/tmp/ibatm_sweep_end_to_end")
     ap.add_argument("--exr-tolerance", type=float, default=1e-6)
+    ap.add_argument("--fresh", action="store_true",
+                    help="empty each build's output folder before each run (no plot or montage reused)")
     args = ap.parse_args()
     builds = [b.split("=", 1) for b in args.build]
     name = os.path.splitext(os.path.basename(args.experiment))[0]
     times = {label: [] for label, _ in builds}
     for i in range(args.runs):
         for label, exe in builds:
-            wall, cpu = run(exe, args.experiment, os.path.join(args.out, label))
+            wall, cpu = run(exe, args.experiment, os.path.join(args.out, label), args.fresh)
             times[label].append((wall, cpu))
             print(f"run {i + 1} {label}: {wall:.2f} s wall, {cpu:.2f} s cpu", flush=True)
     first = builds[0][0]

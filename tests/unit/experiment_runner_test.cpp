@@ -53,9 +53,11 @@ protected:
         std::ofstream(p) << yaml;
         return p.string();
     }
-    RunSummary run(const std::string& file, std::vector<std::string> overrides = {}, std::string only = "")
+    RunSummary run(const std::string& file, std::vector<std::string> overrides = {}, std::string only = "",
+                   bool force = false)
     {
         RunOptions o;
+        o.force = force;
         o.experimentFile = file;
         o.overrides = std::move(overrides);
         o.only = std::move(only);
@@ -271,6 +273,37 @@ metrics: [mean_brightness]
     const std::string page(std::istreambuf_iterator<char>(html), {});
     EXPECT_NE(page.find("class=\"note\">Note: data:engine"), std::string::npos);
     EXPECT_NE(csvLines()[1].find("marschner_lobb"), std::string::npos);
+}
+
+TEST_F(ExperimentRun, TheMontageIsDrawnAgainOnlyWhenItsInputsChange)
+{
+    const std::string file = write(kExperiment);
+    ASSERT_EQ(run(file).failed, 0) << mLog.str();
+    const fs::path montage = mDir / "results" / "tiny" / "montage.png";
+    const fs::path stamp = mDir / "results" / "tiny" / ".montage.inputs";
+    ASSERT_TRUE(fs::exists(montage));
+    ASSERT_TRUE(fs::exists(stamp));
+    const auto bytes = [](const fs::path& p) {
+        std::ifstream in(p, std::ios::binary);
+        return std::string(std::istreambuf_iterator<char>(in), {});
+    };
+    const std::string first = bytes(montage);
+    const auto drawn = fs::last_write_time(montage);
+
+    // Every render again, the same images: the montage is left as it is.
+    ASSERT_EQ(run(file, {}, "", true).failed, 0) << mLog.str();
+    EXPECT_EQ(fs::last_write_time(montage), drawn);
+
+    // Without its inputs file it is drawn again, to the same bytes.
+    fs::remove(stamp);
+    ASSERT_EQ(run(file, {}, "", true).failed, 0) << mLog.str();
+    EXPECT_NE(fs::last_write_time(montage), drawn);
+    EXPECT_EQ(bytes(montage), first);
+    EXPECT_TRUE(fs::exists(stamp));
+
+    // Other images: drawn again.
+    ASSERT_EQ(run(file, {"tonemap.brightness=2"}).failed, 0) << mLog.str();
+    EXPECT_NE(bytes(montage), first);
 }
 
 TEST(ExperimentPatterns, GlobsMatchVariantNames)

@@ -4,6 +4,8 @@
 
 #include <gtest/gtest.h>
 
+#include <random>
+
 namespace ibatm {
 namespace {
 
@@ -92,7 +94,7 @@ TEST(Montage, LettersFollowThePaper)
 TEST(Montage, DrawnPageMatchesTheLayoutAndKeepsThePanels)
 {
     std::vector<MontagePanel> panels;
-    for (int i = 0; i < 3; ++i) panels.push_back({Image(40, 30, 3, 0.25f * float(i + 1)), panelLetter(i), ""});
+    for (int i = 0; i < 3; ++i) panels.push_back({Image(40, 30, 3, 0.25f * float(i + 1)), panelLetter(i), "", Image()});
     MontageOptions o;
     o.panelWidth = 80;
     const Image page = renderMontage(panels, o);
@@ -105,11 +107,35 @@ TEST(Montage, DrawnPageMatchesTheLayoutAndKeepsThePanels)
     EXPECT_EQ(page.at(1, 1, 0), 1.0f);  // white page
 }
 
+TEST(Montage, PanelsScaledBeforehandGiveTheSamePage)
+{
+    // A run's writers scale each panel while it renders (montagePanelImage); pasted, they
+    // give the page renderMontage draws from the images, pixel for pixel. A thumbnail of
+    // another size is not used.
+    std::mt19937 rng(3);
+    std::uniform_real_distribution<float> unit(0.0f, 1.0f);
+    std::vector<MontagePanel> plain, scaled;
+    for (int i = 0; i < 4; ++i) {
+        Image img(40, 30, 3);
+        for (float& v : img.pixels) v = unit(rng);
+        plain.push_back({img, panelLetter(i), "", Image()});
+        scaled.push_back({img, panelLetter(i), "", montagePanelImage(img, i == 3 ? 20 : 24)});
+    }
+    MontageOptions o;
+    o.panelWidth = 24;
+    const Image a = renderMontage(plain, o), b = renderMontage(scaled, o);
+    EXPECT_EQ(scaled[0].thumbnail.width, 24);
+    EXPECT_EQ(scaled[0].thumbnail.height, 18);
+    EXPECT_EQ(a.pixels, b.pixels);
+    EXPECT_EQ(montagePanelImage(Image(), 24).width, 0);
+    EXPECT_EQ(montagePanelImage(plain[0].image, 0).width, 40);  // 0: the image's own width
+}
+
 TEST(Montage, TextIsDrawnThroughTheOpenImageIoModule)
 {
     if (montageFont(false).empty()) GTEST_SKIP() << "no DejaVu Sans (fonts-dejavu-core)";
     std::vector<MontagePanel> panels;
-    for (int i = 0; i < 2; ++i) panels.push_back({Image(60, 40, 3, 0.0f), panelLetter(i), "cap" + std::to_string(i)});
+    for (int i = 0; i < 2; ++i) panels.push_back({Image(60, 40, 3, 0.0f), panelLetter(i), "cap" + std::to_string(i), Image()});
     MontageOptions o;
     o.title = "A title";
     std::string warning = "unset";
