@@ -122,6 +122,20 @@ Plane featureMagnitude(const Plane& y, double ppd, bool points)
     return m;
 }
 
+/// srgbToLinear of an 8-bit display value b · (1/255) (what a PNG reads back as), from a
+/// table; any other value computed. The same function on the same input: the same bits.
+double srgbToLinearOf(double v)
+{
+    static const std::array<double, 256> table = [] {
+        std::array<double, 256> t{};
+        for (int b = 0; b < 256; ++b) t[b] = srgbToLinear(static_cast<double>(float(b) * (1.0f / 255.0f)));
+        return t;
+    }();
+    const long b = std::lround(v * 255.0);
+    if (b >= 0 && b <= 255 && static_cast<double>(float(b) * (1.0f / 255.0f)) == v) return table[size_t(b)];
+    return srgbToLinear(v);
+}
+
 /// The three YCxCz planes of a display image.
 std::array<Plane, 3> toYCxCz(const Image& rgb)
 {
@@ -132,7 +146,7 @@ std::array<Plane, 3> toYCxCz(const Image& rgb)
             Color3 c;
             for (int k = 0; k < 3; ++k) {
                 const float v = rgb.at(x, y, k);
-                c[k] = srgbToLinear(
+                c[k] = srgbToLinearOf(
                     std::isnan(v) ? 0.0 : std::clamp(static_cast<double>(v), 0.0, 1.0));
             }
             const Color3 o = linearRgbToYCxCz(c);

@@ -3,6 +3,7 @@
 #include "core/errors.h"
 #include "experiments/commands.h"
 #include "experiments/experiment_runner.h"
+#include "experiments/run/run_args.h"
 
 #include <unistd.h>
 
@@ -46,17 +47,6 @@ Exit codes: 0 all renders written, 6 some variants failed (the others are writte
 input or unwritable results folder.
 )";
 
-int parseJobs(const std::string& n)
-{
-    try {
-        size_t used = 0;
-        const int v = std::stoi(n, &used);
-        if (used == n.size() && v >= 1) return v;
-    } catch (const std::exception&) {
-    }
-    throw UsageError("--jobs expects a positive integer, got \"" + n + "\"");
-}
-
 }  // namespace
 
 int runRunCommand(const Args& args)
@@ -71,24 +61,11 @@ int runRunCommand(const Args& args)
         if (a == "--help" || a == "-h") {
             std::cout << kRunUsage;
             return kExitOk;
-        } else if (a == "--set") {
-            opt.overrides.push_back(next("KEY=VALUE"));
-        } else if (a.rfind("--set=", 0) == 0) {
-            opt.overrides.push_back(a.substr(6));
-        } else if (a == "--only") {
-            opt.only = next("a pattern");
-        } else if (a == "--jobs") {
-            opt.jobs = parseJobs(next("a number"));
-        } else if (a == "--data-root") {
-            opt.dataRoot = next("a folder");
-        } else if (a == "--out") {
-            opt.outRoot = next("a folder");
+        } else if (parseSharedRunOption(args, i, opt)) {  // --set --only --jobs --data-root --out --no-plots
         } else if (a == "--shard") {
             opt.shard = parseShard(next("I/N or slurm"));  // experiments/cluster/shard.h
         } else if (a == "--force") {
             opt.force = true;
-        } else if (a == "--no-plots") {
-            opt.plots = false;
         } else if (!a.empty() && a[0] == '-') {
             throw UsageError("unknown option \"" + a + "\" for run; see ibatm run --help");
         } else if (opt.experimentFile.empty()) {

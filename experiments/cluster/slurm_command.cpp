@@ -7,6 +7,7 @@
 #include "experiments/commands.h"
 #include "experiments/data_root.h"
 #include "experiments/experiment.h"
+#include "experiments/run/run_args.h"
 
 #include <sys/stat.h>
 
@@ -47,13 +48,6 @@ Exit codes: 0 written (and submitted), 2 bad command line, 3 bad experiment,
 4 unwritable folder or sbatch failed.
 )";
 
-int positive(const std::string& option, const std::string& n)
-{
-    if (!n.empty() && n.size() <= 6 && n.find_first_not_of("0123456789") == std::string::npos && std::stoi(n) >= 1)
-        return std::stoi(n);
-    throw UsageError(option + " expects a positive integer, got \"" + n + "\"");
-}
-
 void writeScript(const fs::path& path, const std::string& text)
 {
     // Written in place (not through a temporary): a script is not a record.
@@ -68,7 +62,8 @@ void writeScript(const fs::path& path, const std::string& text)
 int runSlurmCommand(const Args& args)
 {
     SlurmJobOptions o;
-    std::string experimentFile, dataRoot, outRoot, array;
+    RunOptions shared;  // what every task's `ibatm run` is given, parsed as ibatm run parses it
+    std::string experimentFile, array;
     int tasks = 0;
     bool submit = false;
     for (size_t i = 0; i < args.size(); ++i) {
@@ -81,25 +76,14 @@ int runSlurmCommand(const Args& args)
             std::cout << kSlurmUsage;
             return kExitOk;
         } else if (a == "--tasks") {
-            tasks = positive(a, next("a number"));
+            tasks = positiveOption(a, next("a number"));
         } else if (a == "--partition") {
             o.partition = next("a partition");
         } else if (a == "--time") {
             o.time = next("a time limit");
         } else if (a == "--cpus") {
-            o.cpus = positive(a, next("a number"));
-        } else if (a == "--jobs") {
-            o.jobs = positive(a, next("a number"));
-        } else if (a == "--set") {
-            o.overrides.push_back(next("KEY=VALUE"));
-        } else if (a == "--only") {
-            o.only = next("a pattern");
-        } else if (a == "--data-root") {
-            dataRoot = next("a folder");
-        } else if (a == "--out") {
-            outRoot = next("a folder");
-        } else if (a == "--no-plots") {
-            o.plots = false;
+            o.cpus = positiveOption(a, next("a number"));
+        } else if (parseSharedRunOption(args, i, shared)) {  // --set --only --jobs --data-root --out --no-plots
         } else if (a == "--submit") {
             submit = true;
         } else if (a == "--array") {
@@ -116,6 +100,12 @@ int runSlurmCommand(const Args& args)
     }
     if (experimentFile.empty()) throw UsageError("slurm needs an EXPERIMENT.yaml; see ibatm slurm --help");
     if (!array.empty() && !submit) throw UsageError("--array chooses the tasks to submit: give --submit too");
+    o.overrides = shared.overrides;
+    o.only = shared.only;
+    o.jobs = shared.jobs;
+    o.plots = shared.plots;
+    const std::string& dataRoot = shared.dataRoot;
+    const std::string& outRoot = shared.outRoot;
 
     // Resolved as `ibatm run` resolves them, then made absolute for the nodes.
     const ExperimentSpec spec = loadExperiment(experimentFile);
