@@ -19,7 +19,8 @@ Renders every variant of an experiment (configs/paper/, configs/ablations/) in-p
 into results/<experiment>/: per variant its config.resolved.yaml, out.exr, out.png and
 metrics.json; metrics.csv, montage.png, plots/, index.html and provenance.json.
 Variants already rendered with the same config hash are skipped, so a rerun resumes an
-interrupted one.
+interrupted one; montage.png and each plot are drawn again only when their inputs (the
+images, metrics.csv without its times, the options) changed.
 
 Options:
   --set KEY=VALUE   override a key of every render (dotted; VALUE is YAML); applied
