@@ -28,6 +28,7 @@
 #include <cstdint>
 #include <cstring>
 #include <limits>
+#include <type_traits>
 
 namespace ibatm {
 
@@ -52,6 +53,7 @@ public:
         mSmallIndex = d[0] * d[1] * d[2] < int64_t(std::numeric_limits<int32_t>::max()) &&
                       records < int64_t(std::numeric_limits<int32_t>::max()) / 4;
         mStencil = field.hasGradients() && field.gradientLayout() == GradientLayout::Stencil;
+        mClamps = !windowHoldsEveryVoxel(field);
         const double g = field.gradientMax(), range = mVoxels.range;
         for (int a = 0; a < 3; ++a) {
             mStencilGrid.last[a] = int32_t(d[a] - 1);
@@ -119,7 +121,9 @@ public:
     {
 #if defined(__AVX512F__)
         if (mStride[0] == 1) {
-            onType([&](auto t) { avx512::valuesAcross16<decltype(t)>(valueGrid(), lanes16(l), n, out); });
+            onTypeAndClamp([&](auto t, auto clamp) {
+                avx512::valuesAcross16<decltype(t), decltype(clamp)::value>(valueGrid(), lanes16(l), n, out);
+            });
             return;
         }
 #elif defined(__AVX2__)
@@ -136,7 +140,9 @@ public:
     /// that it is tested where AVX-512 is present too. Needs an x stride of 1.
     void valuesAcrossAvx2(const Lanes& l, int n, float* __restrict out) const
     {
-        onType([&](auto t) { avx2::valuesAcross16<decltype(t)>(valueGrid(), avx2Half(l, 0), avx2Half(l, 1), n, out); });
+        onTypeAndClamp([&](auto t, auto clamp) {
+            avx2::valuesAcross16<decltype(t), decltype(clamp)::value>(valueGrid(), avx2Half(l, 0), avx2Half(l, 1), n, out);
+        });
     }
     /// The AVX2 gradient lane loop (valuesAndGradientsAcross without AVX-512), likewise
     /// callable on any AVX2 build. Needs an x stride of 1.
@@ -152,8 +158,12 @@ public:
     /// The lane loop in portable C++ (auto-vectorised): the reference for the SIMD path.
     void valuesAcrossPortable(const Lanes& l, int n, float* __restrict out) const
     {
-        onType([&](auto t) { valuesAcrossPortableImpl<decltype(t)>(l, n, out); });
+        onTypeAndClamp([&](auto t, auto clamp) { valuesAcrossPortableImpl<decltype(t), decltype(clamp)::value>(l, n, out); });
     }
+
+    /// Whether the lane loops clamp each corner to the window: false where every voxel
+    /// already lies in it (windowHoldsEveryVoxel), so the clamp is the identity.
+    bool clamps() const { return mClamps; }
 
     /// s and ∇s/G at every lane's samples i < n, in the same [i·kMax + r] layout.
     void valuesAndGradientsAcross(const Lanes& l, int n, float* __restrict s, float* __restrict gx,
@@ -214,6 +224,33 @@ private:
         }
     }
 
+    /// f(T{}, std::bool_constant<clamps()>{}): the value lane loops' instantiation.
+    template <class F>
+    [[gnu::always_inline]] void onTypeAndClamp(F&& f) const
+    {
+        onType([&](auto t) {
+            if (mClamps)
+                f(t, std::true_type{});
+            else
+                f(t, std::false_type{});
+        });
+    }
+
+    /// Whether windowed(v) = v − lo for every voxel v the lane loops read, bit for bit:
+    /// no NaN or ±Inf, the finite range inside [lo, hi], and no −0 that the clamp would
+    /// turn into +0 (only possible for float voxels with lo = 0). The clamp of each of a
+    /// sample's eight corners (2 of its ~6 instructions a corner) is the cost that native
+    /// sampling added to the lane loops (dvr on the peers' view +8.6 % without this).
+    static bool windowHoldsEveryVoxel(const DenseField& field)
+    {
+        const SampledVoxels& v = field.sampledVoxels();
+        const VolumeStats& st = field.stats();
+        if (v.data != static_cast<const void*>(field.raw().data.data())) return false;  // a converted copy
+        const float lo = float(v.lo), hi = float(v.hi), dataMin = float(st.dataMin), dataMax = float(st.dataMax);
+        if (st.nonFinite != 0 || !(dataMin >= lo) || !(dataMax <= hi)) return false;
+        return v.type != VoxelType::Float32 || lo != 0.0f || dataMin > 0.0f;
+    }
+
     /// The native voxels, or the packed records, as the lane loops read them.
     LaneGrid valueGrid() const { return laneGrid(mVoxels.data, mStride); }
     LaneGrid packedGrid() const { return laneGrid(mValueGradients, mPackedStride); }
@@ -243,7 +280,7 @@ private:
         }
     }
 
-    template <class T>
+    template <class T, bool Clamp>
     void valuesAcrossPortableImpl(const Lanes& l, int n, float* __restrict out) const
     {
         const T* __restrict v = static_cast<const T*>(mVoxels.data);
@@ -256,7 +293,7 @@ private:
             for (int r = 0; r < nr; ++r) {
                 const Cell c = locate(l, r, i, mStride);
                 const int32_t b = c.offset;
-                auto w = [&](int32_t at) { return windowed(float(v[at]), lo, hi); };
+                auto w = [&](int32_t at) { return Clamp ? windowed(float(v[at]), lo, hi) : float(v[at]) - lo; };
                 const float gx = 1.0f - c.fx, gy = 1.0f - c.fy, gz = 1.0f - c.fz;
                 const float a0 = gy * w(b) + c.fy * w(b + sy);
                 const float a1 = gy * w(b + sz) + c.fy * w(b + sz + sy);
@@ -397,6 +434,7 @@ private:
     int64_t mPackedStride[3];  // of the packed records (DenseField::packedStrides)
     bool mSmallIndex = true;
     bool mStencil = false;  // ∇s/G from the voxels' stencil (GradientLayout::Stencil)
+    bool mClamps = true;    // the value lane loops clamp to the window (clamps())
     StencilGrid mStencilGrid;
 };
 

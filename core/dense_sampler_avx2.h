@@ -72,12 +72,16 @@ struct Cells8 {
 /// s at a located row of 8 samples of native voxels of type T: the four corner pairs as
 /// gathers (floats: two 64-bit gathers of four per pair; 16- and 8-bit voxels: one 32-bit
 /// gather of eight), split into x-low and x-high corners, windowed (windowed(),
-/// lane_grid.h), interpolated in y, z, then x, and divided by the window's range.
-template <class T>
+/// lane_grid.h; only shifted where Clamp is false: every voxel in the window), interpolated
+/// in y, z, then x, and divided by the window's range.
+template <class T, bool Clamp = true>
 [[gnu::always_inline]] inline __m256 valueRow8(const LaneGrid& g, const Cells8& c)
 {
     const __m256 wLo = _mm256_set1_ps(g.lo), wHi = _mm256_set1_ps(g.hi);
-    auto window = [&](__m256 x) { return _mm256_sub_ps(_mm256_min_ps(_mm256_max_ps(x, wLo), wHi), wLo); };
+    auto window = [&](__m256 x) {
+        if constexpr (!Clamp) return _mm256_sub_ps(x, wLo);
+        return _mm256_sub_ps(_mm256_min_ps(_mm256_max_ps(x, wLo), wHi), wLo);
+    };
     auto pairs = [&](__m256i at, __m256& lo, __m256& hi) {
         if constexpr (std::is_same_v<T, float>) {
             const double* pairsAt = static_cast<const double*>(g.voxels);
@@ -144,15 +148,15 @@ inline constexpr int kPrefetchAhead = 8;
 // Out of line, like the AVX-512 lane functions (see there): how GCC inlines the
 // kernel's packet loop should not decide the gather loops' register allocation.
 /// out[i·16 + r] = s at lane r's sample i, i < n, for the 16 lanes lo (0–7) and hi (8–15),
-/// from native voxels of type T.
-template <class T>
+/// from native voxels of type T (Clamp: valueRow8).
+template <class T, bool Clamp = true>
 [[gnu::noinline]] void valuesAcross16(const LaneGrid& g, const Lanes8& lo, const Lanes8& hi, int n, float* out)
 {
     for (int i = 0; i < n; ++i) {
         prefetchCorners(g, lo, i, 0, g.voxels, sizeof(T));
         prefetchCorners(g, hi, i, 4, g.voxels, sizeof(T));
-        _mm256_storeu_ps(out + i * 16, valueRow8<T>(g, locate8(g, lo, i)));
-        _mm256_storeu_ps(out + i * 16 + 8, valueRow8<T>(g, locate8(g, hi, i)));
+        _mm256_storeu_ps(out + i * 16, valueRow8<T, Clamp>(g, locate8(g, lo, i)));
+        _mm256_storeu_ps(out + i * 16 + 8, valueRow8<T, Clamp>(g, locate8(g, hi, i)));
     }
 }
 

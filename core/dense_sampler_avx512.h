@@ -149,8 +149,10 @@ struct PairGather {
 /// The 16 x-neighbour pairs {v[at], v[at + 1]} of native voxels of type T as floats,
 /// clamped to the window and shifted by lo (windowed(), lane_grid.h). Floats are pairs of
 /// PairGather; a pair of 16- or 8-bit voxels is one 32-bit element of a 16-wide gather
-/// (8-bit ones read two bytes past the pair, which VoxelBytes::kSlack allows).
-template <class T>
+/// (8-bit ones read two bytes past the pair, which VoxelBytes::kSlack allows). Clamp:
+/// false where every voxel lies in the window (DenseSampler::clamps), so that the clamp
+/// is the identity and only the shift remains.
+template <class T, bool Clamp = true>
 struct NativePairs {
     [[gnu::always_inline]] void operator()(const void* v, __m512i at, __m512& lo, __m512& hi) const
     {
@@ -176,6 +178,7 @@ struct NativePairs {
     /// windowed(): max first, so that a NaN (either operand) gives lo.
     [[gnu::always_inline]] __m512 window(__m512 x) const
     {
+        if constexpr (!Clamp) return _mm512_sub_ps(x, wLo);
         return _mm512_sub_ps(_mm512_min_ps(_mm512_max_ps(x, wLo), wHi), wLo);
     }
 
@@ -186,13 +189,14 @@ struct NativePairs {
 // The lane functions stay out of line: inlined into the kernel's packet loop (which
 // GCC did once that loop got smaller), the chest CT with two measures rendered 10 %
 // slower with every sample taken (55 → 60 ms, interleaved runs).
-/// out[i·16 + r] = s at lane r's sample i, i < n, from native voxels of type T.
-template <class T>
+/// out[i·16 + r] = s at lane r's sample i, i < n, from native voxels of type T (Clamp:
+/// NativePairs).
+template <class T, bool Clamp = true>
 [[gnu::noinline]] void valuesAcross16(const LaneGrid& g, const Lanes16& l, int n, float* out)
 {
     const __m512 one = _mm512_set1_ps(1.0f), range = _mm512_set1_ps(g.range);
     const __m512i sY = _mm512_set1_epi32(g.strideY), sZ = _mm512_set1_epi32(g.strideZ);
-    const NativePairs<T> pairs{_mm512_set1_ps(g.lo), _mm512_set1_ps(g.hi), {}};
+    const NativePairs<T, Clamp> pairs{_mm512_set1_ps(g.lo), _mm512_set1_ps(g.hi), {}};
     RowsAhead rows(g, l, n, g.voxels, sizeof(T));
     for (int i = 0; i < n; ++i) {
         const Cells16 c = rows.take(i);

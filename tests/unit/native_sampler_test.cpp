@@ -2,8 +2,9 @@
 // windows (from the data, or narrower so that clamping happens), the AVX-512, AVX2 and
 // portable lane loops give the same bits, and s is within 1e-6 of interpolating the
 // normalised float values (the sampler's input before it read native voxels); NaN and
-// ±Inf voxels follow SPEC §1; a constant volume samples as 0. The stencil gradient layout's
-// ∇s/G meets the packed layout's, and its s is the value lanes' s.
+// ±Inf voxels follow SPEC §1; a constant volume samples as 0; the lane loops leave out the
+// window's clamp only where every voxel lies in the window, with the clamped bits. The
+// stencil gradient layout's ∇s/G meets the packed layout's, and its s is the value lanes' s.
 #include "core/dense_sampler.h"
 
 #include <gtest/gtest.h>
@@ -268,6 +269,87 @@ TEST(NativeSampler, AConstantVolumeSamplesAsZero)
                 EXPECT_EQ(out[i], 0.0f) << voxelTypeName(type);
             }
     }
+}
+
+/// s at lane r's sample i as the portable lane loop computes it with every corner clamped
+/// (windowed()): the definition that dropping the clamp must meet bit for bit.
+float clampedPath(const DenseField& f, const Lanes& l, int r, int i)
+{
+    const auto& d = f.geometry().dims;
+    const SampledVoxels& v = f.sampledVoxels();
+    const float u = float(l.k[r] + i);
+    const float p[3] = {l.bx[r] + u * l.dx[r], l.by[r] + u * l.dy[r], l.bz[r] + u * l.dz[r]};
+    int64_t i0[3], st[3] = {1, d[0], d[0] * d[1]};
+    float t[3];
+    for (int a = 0; a < 3; ++a) {
+        const float c = std::min(std::max(p[a], 0.0f), float(d[a] - 1));
+        i0[a] = std::min(int(c), d[a] > 1 ? int(d[a] - 2) : 0);
+        t[a] = c - float(i0[a]);
+        if (d[a] == 1) st[a] = 0;
+    }
+    const int64_t b = i0[0] + i0[1] * st[1] + i0[2] * st[2];
+    // The voxels the sampler reads: the native grid, or its normalised float copy.
+    auto voxel = [&](int64_t at) {
+        switch (v.type) {
+        case VoxelType::UInt8: return float(static_cast<const uint8_t*>(v.data)[at]);
+        case VoxelType::UInt16: return float(static_cast<const uint16_t*>(v.data)[at]);
+        case VoxelType::Int16: return float(static_cast<const int16_t*>(v.data)[at]);
+        default: return static_cast<const float*>(v.data)[at];
+        }
+    };
+    auto w = [&](int64_t at) { return windowed(voxel(at), v.lo, v.hi); };
+    const int64_t sx = st[0], sy = st[1], sz = st[2];
+    const float gx = 1 - t[0], gy = 1 - t[1], gz = 1 - t[2];
+    const float a0 = gy * w(b) + t[1] * w(b + sy), a1 = gy * w(b + sz) + t[1] * w(b + sz + sy);
+    const float b0 = gy * w(b + sx) + t[1] * w(b + sx + sy), b1 = gy * w(b + sx + sz) + t[1] * w(b + sx + sz + sy);
+    const float xa = gz * a0 + t[2] * a1, xb = gz * b0 + t[2] * b1;
+    return (gx * xa + t[0] * xb) / v.range;
+}
+
+TEST(NativeSampler, TheClampIsLeftOutOnlyWhereItIsTheIdentity)
+{
+    std::mt19937 rng(11);
+    const std::array<int64_t, 3> dims{19, 7, 6};
+    for (const VoxelType type : {VoxelType::UInt8, VoxelType::UInt16, VoxelType::Int16, VoxelType::Float32}) {
+        const auto raw = randomGrid(type, dims, rng);
+        const DenseField fromData(raw, std::nullopt);
+        const double lo = fromData.stats().dataMin, hi = fromData.stats().dataMax;
+        const DenseField narrow(raw, std::array<double, 2>{lo + 0.2 * (hi - lo), hi});
+        const DenseField wide(raw, std::array<double, 2>{lo - 1, hi + 1});
+        EXPECT_FALSE(DenseSampler(fromData).clamps()) << voxelTypeName(type);
+        EXPECT_FALSE(DenseSampler(wide).clamps()) << voxelTypeName(type);
+        EXPECT_TRUE(DenseSampler(narrow).clamps()) << voxelTypeName(type);
+        // Unclamped or not, the lane loops give the clamped definition's bits.
+        for (const DenseField* f : {&fromData, &wide, &narrow}) {
+            const DenseSampler sampler(*f);
+            constexpr int kN = 20;
+            alignas(64) float simd[kN * Lanes::kMax], portable[kN * Lanes::kMax];
+            for (int trial = 0; trial < 40; ++trial) {
+                const Lanes l = randomLanes(dims, rng);
+                sampler.valuesAcross(l, kN, simd);
+                sampler.valuesAcrossPortable(l, kN, portable);
+                for (int i = 0; i < kN; ++i)
+                    for (int r = 0; r < l.count; ++r) {
+                        const int b = i * Lanes::kMax + r;
+                        const float want = clampedPath(*f, l, r, i);
+                        ASSERT_EQ(std::memcmp(&simd[b], &want, 4), 0) << voxelTypeName(type) << " lane " << r;
+                        ASSERT_EQ(std::memcmp(&portable[b], &want, 4), 0) << voxelTypeName(type) << " lane " << r;
+                    }
+            }
+        }
+    }
+    // Float voxels: a NaN, or a window from 0 with a 0 voxel (which may be −0, that the
+    // clamp turns into +0), keep the clamp; 0 not reached does not.
+    const std::array<int64_t, 3> d{4, 2, 2};
+    std::vector<float> v(16, 0.5f);
+    v[3] = 0.25f;
+    EXPECT_FALSE(DenseSampler(DenseField(floatGrid(d, v), std::array<double, 2>{0, 1})).clamps());
+    v[5] = -0.0f;
+    EXPECT_TRUE(DenseSampler(DenseField(floatGrid(d, v), std::array<double, 2>{0, 1})).clamps());
+    v[5] = std::numeric_limits<float>::quiet_NaN();
+    EXPECT_TRUE(DenseSampler(DenseField(floatGrid(d, v), std::nullopt)).clamps());
+    // A float64 grid is sampled from its normalised float32 copy: clamped as before.
+    EXPECT_TRUE(DenseSampler(DenseField(randomGrid(VoxelType::Float64, dims, rng), std::nullopt)).clamps());
 }
 
 }  // namespace
