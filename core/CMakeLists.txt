@@ -12,6 +12,14 @@ target_link_libraries(ibatm_core
   PUBLIC TBB::tbb yaml-cpp Eigen3::Eigen ibatm_options
   PRIVATE OpenEXR::OpenEXR PNG::PNG ZLIB::ZLIB ${XXHASH_LIBRARY} ${CMAKE_DL_LIBS} ibatm_warnings)
 target_include_directories(ibatm_core SYSTEM PUBLIC ${XXHASH_INCLUDE_DIR})
+# glibc's vector math (libmvec, part of libc6 on x86-64): the fast path's powers in opacity
+# correction and shading (core/lane_shading.h calls it wherever glibc and AVX2 are there).
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  find_library(IBATM_MVEC_LIBRARY NAMES mvec libmvec.so.1)
+  if(IBATM_MVEC_LIBRARY)
+    target_link_libraries(ibatm_core PUBLIC ${IBATM_MVEC_LIBRARY})
+  endif()
+endif()
 # Neither OpenImageIO nor OpenVDB is linked: core/oiio_on_demand.cpp and vdb_on_demand.cpp
 # load modules/oiio and modules/vdb on first use.
 # The build tree is the last place module_loader.cpp looks for a module, so that the

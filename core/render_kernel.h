@@ -16,6 +16,7 @@
 #include "core/camera.h"
 #include "core/dense_sampler.h"
 #include "core/lane_deltas.h"
+#include "core/lane_shading.h"
 #include "core/macro_grid.h"
 #include "core/render_settings.h"
 #include "core/select_bits.h"
@@ -38,6 +39,7 @@ template <class Sampler>
 class RayKernel {
 public:
     static constexpr int kPacket = DenseSampler::Lanes::kMax;
+    static_assert(kPacket == kShadingLanes, "lane_shading.h shades a row of the packet at once");
 
     /// @param macro  min–max cells, for early termination's bounds.
     /// @param cells  the same cells as this render's skipping sees them; null (or
@@ -596,22 +598,18 @@ private:
                 mBlockC[0][b] = rgb[0], mBlockC[1][b] = rgb[1], mBlockC[2][b] = rgb[2];
             }
         }
-        // Opacity correction (Δ/Δ0 ≠ 1) and shading, per lane; skipped when neither applies.
-        float exponent[kPacket];
-        for (int l = 0; l < nl; ++l) exponent[l] = exponentOf(lanes[l]);
-        if (corrects(lanes, nl) || mShade) {
-            for (int b = 0; b < cells; ++b) {
-                const int l = b % kPacket;
-                if (l >= nl) continue;
-                if (exponent[l] != 1.0f) mBlockA[b] = correctOpacity(mBlockA[b], exponent[l]);
-                if (mShade && mBlockA[b] != 0.0f) {
-                    const RaySamples& ray = *mRays[lanes[l]];
-                    float rgb[3] = {mBlockC[0][b], grey ? 0.0f : mBlockC[1][b], grey ? 0.0f : mBlockC[2][b]};
-                    const float normal[3] = {mBlockGx[b], mBlockGy[b], mBlockGz[b]};
-                    const float light[3] = {float(-ray.dirWorld[0]), float(-ray.dirWorld[1]), float(-ray.dirWorld[2])};
-                    mSettings.shading.apply(rgb, normal, light);
-                    for (int k = 0; k < (grey ? 1 : 3); ++k) mBlockC[k][b] = rgb[k];
-                }
+        // Opacity correction (Δ/Δ0 ≠ 1) and shading, a row of lanes at a time (lane_shading.h);
+        // skipped when neither applies.
+        LaneShading shading(mSettings.shading, mShade);
+        for (int l = 0; l < nl; ++l) shading.setLane(l, exponentOf(lanes[l]), mRays[lanes[l]]->dirWorld);
+        shading.finish(nl);
+        if (shading.correct || shading.shade) {
+            for (int b = 0; b < cells; b += kPacket) {
+                float* c[3] = {mBlockC[0] + b, mBlockC[1] + b, mBlockC[2] + b};
+                if (grey)
+                    shading.row<1>(mBlockA + b, c, mBlockGx + b, mBlockGy + b, mBlockGz + b);
+                else
+                    shading.row<3>(mBlockA + b, c, mBlockGx + b, mBlockGy + b, mBlockGz + b);
             }
         }
         for (int k = 0; k < (grey ? 1 : 3); ++k) {
