@@ -5,6 +5,7 @@
 
 #include "core/batch_kernel.h"
 #include "core/dense_sampler.h"
+#include "core/render_setup.h"
 #include "core/tile_scheduler.h"
 #include "core/vdb_field.h"
 
@@ -97,24 +98,12 @@ public:
         comp.mode = mAnyMida ? Mode::Mida : mMeasures.empty() ? Mode::Dvr : Mode::Ibatm;
         comp.measures = mMeasures;
         comp.gamma = 0;
-        double gradientMs = 0, skipGridMs = 0;
-        if (mInputs & kNeedGradient) {
-            const auto start = std::chrono::steady_clock::now();
-            mVolume.computeGradients();
-            gradientMs = msSince(start);
-        }
-        if (mWalk.skipping) {
-            const auto start = std::chrono::steady_clock::now();
-            mVolume.buildMacroGrid();
-            skipGridMs = msSince(start);
-        }
-        std::optional<SkipCells> skipCells;
-        if (mWalk.skipping && mVolume.macro && crossesSpans(comp.mode)) {
-            // renderer.cpp's walkLevel, for what the whole batch samples.
-            const int level = (mInputs & kNeedGradient) || !mVolume.dense ? 1 : 2;
-            skipCells.emplace(*mVolume.macro, mTransfers.front(), level);
+        const Preparation prep = prepareVolume(mVolume, mInputs, mWalk.skipping);
+        // The cells for what the whole batch samples, transparent where every member's is.
+        std::optional<SkipCells> skipCells =
+            skipCellsFor(mVolume, mWalk.skipping, comp.mode, mTransfers.front(), mInputs);
+        if (skipCells)
             for (size_t t = 1; t < mTransfers.size(); ++t) skipCells->alsoTransparentUnder(mTransfers[t]);
-        }
         const SkipCells* cells = skipCells ? &*skipCells : nullptr;
         // Saturation bounds come from the macro cells, which a walk without skipping lacks.
         for (BatchMember& b : mMembers) b.terminateSaturated = b.terminateSaturated && cells;
@@ -132,8 +121,8 @@ public:
             r.image = std::move(tiles.images[j]);
             r.stats = tiles.stats;
             r.stats.renderMs = tiles.stats.renderMs / double(k);
-            r.stats.gradientMs = gradientMs / double(k);
-            r.stats.skipGridMs = skipGridMs / double(k);
+            r.stats.gradientMs = prep.gradientMs / double(k);
+            r.stats.skipGridMs = prep.skipGridMs / double(k);
             r.stats.bindMs = bindMs / double(k);
         }
         std::sort(walk.members.begin(), walk.members.end());

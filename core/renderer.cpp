@@ -2,6 +2,7 @@
 
 #include "core/dense_sampler.h"
 #include "core/render_kernel.h"
+#include "core/render_setup.h"
 #include "core/tile_scheduler.h"
 #include "core/vdb_field.h"
 
@@ -47,19 +48,40 @@ uint32_t requiredInputs(const RenderSettings& settings)
 /// 1.01× faster than none, from 32-voxel cells 1.17×. With gradients, or from a VDB
 /// tree, a sample costs several times as much and 16-voxel cells pay best (ibatm with
 /// two measures on the chest CT: 1.12× from 8-voxel cells, 1.18× from 16).
-int walkLevel(const Volume& volume, const RenderSettings& settings)
+int walkLevel(const Volume& volume, uint32_t inputs) { return (inputs & kNeedGradient) || !volume.dense ? 1 : 2; }
+
+std::optional<SkipCells> skipCellsFor(const Volume& volume, bool skipping, Mode mode, const TransferFunction& tf,
+                                      uint32_t inputs)
 {
-    return (requiredInputs(settings) & kNeedGradient) || !volume.dense ? 1 : 2;
+    if (!skipping || !volume.macro || !crossesSpans(mode)) return std::nullopt;
+    return std::optional<SkipCells>(std::in_place, *volume.macro, tf, walkLevel(volume, inputs));
+}
+
+Preparation prepareVolume(Volume& volume, uint32_t inputs, bool macroGrid)
+{
+    auto msSince = [](std::chrono::steady_clock::time_point start) {
+        return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
+    };
+    Preparation p;
+    if (inputs & kNeedGradient) {
+        const auto start = std::chrono::steady_clock::now();
+        volume.computeGradients();
+        p.gradientMs = msSince(start);
+    }
+    if (macroGrid) {
+        const auto start = std::chrono::steady_clock::now();
+        volume.buildMacroGrid();
+        p.skipGridMs = msSince(start);
+    }
+    return p;
 }
 
 RenderResult renderFast(const Volume& volume, const RenderSettings& settings)
 {
     const auto camera = makeCamera(settings.camera, settings.sampling, volume.geometry());
     const VolumeGeometry& geom = volume.geometry();
-    const Mode mode = settings.compositing.mode;
-    std::optional<SkipCells> skipCells;
-    if (settings.skipping && volume.macro && crossesSpans(mode))
-        skipCells.emplace(*volume.macro, settings.transfer, walkLevel(volume, settings));
+    const std::optional<SkipCells> skipCells = skipCellsFor(volume, settings.skipping, settings.compositing.mode,
+                                                            settings.transfer, requiredInputs(settings));
     const SkipCells* cells = skipCells ? &*skipCells : nullptr;
     if (volume.dense) {
         const DenseSampler sampler(*volume.dense);
@@ -84,26 +106,15 @@ RenderResult render(Volume& volume, const RenderSettings& unbound)
         m.bound = true;
     }
     const double bindMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bindStart).count();
-    double gradientMs = 0;
-    if (requiredInputs(settings) & kNeedGradient) {
-        const auto start = std::chrono::steady_clock::now();
-        volume.computeGradients();
-        gradientMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start)
-                         .count();
-    }
-    double skipGridMs = 0;
-    if (settings.skipping && settings.precision == Precision::Float) {
-        const auto start = std::chrono::steady_clock::now();
-        volume.buildMacroGrid();
-        skipGridMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
-    }
+    const Preparation prep =
+        prepareVolume(volume, requiredInputs(settings), settings.skipping && settings.precision == Precision::Float);
     RenderResult r = settings.precision == Precision::Double ? renderReference(volume, settings)
                                                              : renderFast(volume, settings);
-    r.stats.gradientMs = gradientMs;
+    r.stats.gradientMs = prep.gradientMs;
     if (volume.dense) r.stats.volumeBytes = volume.dense->volumeBytes();
     if (requiredInputs(settings) & kNeedGradient)
         r.stats.gradientLayout = volume.dense ? gradientLayoutName(volume.dense->gradientLayout()) : "vdb";
-    r.stats.skipGridMs = skipGridMs;
+    r.stats.skipGridMs = prep.skipGridMs;
     r.stats.bindMs = bindMs;
     return r;
 }
