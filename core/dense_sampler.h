@@ -238,9 +238,9 @@ private:
 
     /// Whether windowed(v) = v − lo for every voxel v the lane loops read, bit for bit:
     /// no NaN or ±Inf, the finite range inside [lo, hi], and no −0 that the clamp would
-    /// turn into +0 (only possible for float voxels with lo = 0). The clamp of each of a
-    /// sample's eight corners (2 of its ~6 instructions a corner) is the cost that native
-    /// sampling added to the lane loops (dvr on the peers' view +8.6 % without this).
+    /// turn into +0 (only possible for float voxels with lo = 0). The clamp, 2 of the 3
+    /// instructions native sampling added to each of a sample's eight corners, had made
+    /// dvr on the peers' view 8.6 % slower than sampling a normalised float copy.
     static bool windowHoldsEveryVoxel(const DenseField& field)
     {
         const SampledVoxels& v = field.sampledVoxels();
