@@ -47,9 +47,16 @@ RunSummary runExperiment(const RunOptions& options)
     summary.skipped = int(plan.count(PlannedRender::Action::UpToDate));
     if (summary.skipped > 0) out << summary.skipped << " renders up to date (same config hash), skipped\n";
 
-    // --- render, write, metrics -------------------------------------------------------
+    // --- render, write, metrics (the plot script loads meanwhile) ------------------------
+    PlotJobs plots(plan.spec, summary.outDir, options.plots && !options.shard);
     RenderImages images(plan, plan.spec.compareHdr);
-    RunExecution run = executeRun(plan, options, images, out);
+    // The writers scale the montage's panels unless a montage with its inputs is there
+    // (the same one, most likely: then OpenImageIO is never loaded).
+    std::error_code ec;
+    const bool montagePanels = plan.spec.montage.enabled && !options.shard &&
+                               !(std::filesystem::exists(std::filesystem::path(summary.outDir) / "montage.png", ec) &&
+                                 std::filesystem::exists(montageInputsFile(summary.outDir), ec));
+    RunExecution run = executeRun(plan, options, images, out, montagePanels);
     summary.rendered = int(std::count(run.status.begin(), run.status.end(), "rendered"));
     summary.copied = int(std::count(run.status.begin(), run.status.end(), "copied"));
     summary.failures = run.failures;
@@ -71,10 +78,14 @@ RunSummary runExperiment(const RunOptions& options)
 
     // --- reports ------------------------------------------------------------------------
     ReportContext ctx{plan, options, run, images, summary, out, started, t0, planMs,
-                      gitState(plan.repo.empty() ? sourceDir() : plan.repo), plan.notes, "", {}};
+                      gitState(plan.repo.empty() ? sourceDir() : plan.repo), plan.notes, "", "", "", &plots, {}, {}};
     for (size_t i = 0; i < plan.renders.size(); ++i)
         if (run.records[i].valid && !run.records[i].note.empty()) ctx.notes.insert(run.records[i].note);
-    for (const Report& report : standardReports()) report.write(ctx);
+    for (const Report& report : standardReports()) {
+        const auto t = RunClock::now();
+        report.write(ctx);
+        ctx.reportMs.emplace_back(report.name, msSince(t));
+    }
 
     summary.failed = int(summary.failures.size());
     summary.notes.insert(summary.notes.begin(), ctx.notes.begin(), ctx.notes.end());

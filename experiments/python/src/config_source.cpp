@@ -1,5 +1,6 @@
 #include "config_source.h"
 
+#include "core/measure_plugin.h"
 #include "experiments/data_root.h"
 #include "measures/register_builtin.h"
 #include "yaml_convert.h"
@@ -11,37 +12,16 @@ namespace fs = std::filesystem;
 
 namespace ibatm::python {
 
-namespace {
-
-/// `volume.path: data:...` resolved against the data root, as `ibatm render` does; a
-/// missing file is a config error naming the key's line and the data root.
-void resolveDataVolume(ConfigSource& c)
-{
-    YAML::Node vol = c.root["volume"];
-    if (!vol.IsMap() || !vol["path"].IsScalar() || !isDataPath(vol["path"].Scalar())) return;
-    const DataRoot dataRoot = findDataRoot(c.dataRoot, c.origin->file.front() == '<' ? "." : c.origin->file);
-    const std::string given = vol["path"].Scalar();
-    const std::string file = resolveDataPath(dataRoot, given);
-    std::error_code ec;
-    if (!dataRoot.exists || !fs::is_regular_file(file, ec)) {
-        const YAML::Mark m = vol["path"].Mark();
-        SourceLocation where{c.origin->file, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0};
-        if (c.origin->overridden.count("volume.path")) where = {"--set", 0, 0};
-        throw ConfigError(where, "volume.path",
-                          "\"" + given + "\": no such file under the data root " +
-                              (dataRoot.dir.empty() ? std::string("<none>") : dataRoot.dir) + " (" +
-                              dataRoot.source + "); give data_root=DIR or set IBATM_DATA");
-    }
-    vol["path"] = file;
-}
-
-}  // namespace
-
 MeasureRegistry& moduleRegistry()
 {
-    static MeasureRegistry* registry = new MeasureRegistry(builtinMeasureRegistry());  // never destroyed:
-    return *registry;  // its Python measures' factories must outlive the interpreter's exit
+    // Never destroyed: its Python measures' factories must outlive the interpreter's exit.
+    // A bad IBATM_PLUGIN_PATH throws here, and again on the next use, as every command
+    // of the command line does.
+    static MeasureRegistry* registry = new MeasureRegistry(measureRegistryWithPlugins());
+    return *registry;
 }
+
+std::vector<std::string> loadPlugin(const std::string& path) { return loadMeasurePlugin(path, moduleRegistry()); }
 
 ConfigSource readConfig(ConfigKind kind, py::handle source,
                         const std::vector<std::pair<std::string, py::object>>& overrides,
@@ -81,9 +61,11 @@ void setOverride(ConfigSource& config, const std::string& key, py::handle value)
 RenderSettings parseSettings(const ConfigSource& config, YAML::Node* resolved)
 {
     ParamDict dict(config.root, config.origin);  // reads only: the marks (lines) stay
+    // `plugins:` as `ibatm render` loads them: relative to the config file's folder.
+    for (const auto& p : dict.getStrings("plugins", {}))
+        loadPlugin(fs::path(p).is_absolute() ? p : (fs::path(config.baseDir) / p).string());
     RenderSettings settings = parseRenderSettings(dict, moduleRegistry());
     parseOutputSettings(dict);  // checked as the command line checks it; nothing is written
-    dict.getStrings("plugins", {});
     dict.markRead("volume");
     dict.checkUnused({"volume"});
     if (resolved) *resolved = dict.resolved();
@@ -92,7 +74,8 @@ RenderSettings parseSettings(const ConfigSource& config, YAML::Node* resolved)
 
 Volume loadConfigVolume(ConfigSource& c)
 {
-    resolveDataVolume(c);
+    resolveDataVolumePath(c.root, *c.origin, c.dataRoot, c.origin->file.front() == '<' ? "." : c.origin->file,
+                          "data_root=DIR");
     ParamDict dict(c.root, c.origin);
     if (!dict.has("volume")) throw dict.error("volume", "is required (a path or a generator)");
     ParamDict& vol = dict.child("volume");

@@ -6,6 +6,7 @@
 #include "core/batch_render.h"
 #include "core/errors.h"
 #include "core/tonemap.h"
+#include "experiments/stats_file.h"
 #include "images.h"
 #include "python_measure.h"
 #include "volume.h"
@@ -15,6 +16,8 @@
 
 #include <chrono>
 #include <cmath>
+#include <cstring>
+#include <optional>
 
 namespace py = pybind11;
 
@@ -27,19 +30,7 @@ using Overrides = std::vector<std::pair<std::string, py::object>>;
 py::dict statsDict(const RenderStats& s, double loadMs)
 {
     py::dict d;  // the keys of `ibatm render --stats`
-    d["render_ms"] = s.renderMs;
-    d["load_ms"] = loadMs;
-    d["gradient_ms"] = s.gradientMs;
-    d["skip_grid_ms"] = s.skipGridMs;
-    d["bind_ms"] = s.bindMs;
-    d["threads"] = s.threads;
-    d["width"] = s.width;
-    d["height"] = s.height;
-    d["rays"] = s.rays;
-    d["samples_nominal"] = s.samplesNominal;
-    d["samples_evaluated"] = s.samplesEvaluated;
-    d["gradient_layout"] = s.gradientLayout;
-    d["volume_bytes"] = s.volumeBytes;
+    for (const auto& f : statsFields(s, loadMs)) std::visit([&](const auto& v) { d[f.key] = v; }, f.value);
     return d;
 }
 
@@ -50,6 +41,19 @@ struct Rendered {
     ToneMapSettings tonemap;
 };
 
+/// Whether every value is finite (not Inf, not NaN: not all exponent bits set). Without
+/// branches, so that it vectorises: std::isfinite per value took 0.5 ms of a 512² image.
+bool allFinite(const float* values, size_t n)
+{
+    uint32_t nonFinite = 0;
+    for (size_t i = 0; i < n; ++i) {
+        uint32_t bits;
+        std::memcpy(&bits, &values[i], sizeof bits);
+        nonFinite |= uint32_t((bits & 0x7f800000u) == 0x7f800000u);
+    }
+    return nonFinite == 0;
+}
+
 /// The render's outputs; the stats' precomputation times are the preparation's (the
 /// render found everything prepared).
 Rendered finish(RenderResult&& r, const RenderSettings& settings, const PreparedVolume& prepared)
@@ -57,28 +61,36 @@ Rendered finish(RenderResult&& r, const RenderSettings& settings, const Prepared
     r.stats.bindMs = prepared.bindMs;
     r.stats.gradientMs = prepared.gradientMs;
     r.stats.skipGridMs = prepared.skipGridMs;
-    for (const float v : r.image.pixels)  // as `ibatm render`: a NaN here is a bug, never a result
-        if (!std::isfinite(v)) throw std::logic_error("the render produced a non-finite value");
+    // As `ibatm render`: a NaN here is a bug, never a result.
+    if (!allFinite(r.image.pixels.data(), r.image.pixels.size())) throw std::logic_error("the render produced a non-finite value");
     return {std::move(r.image), r.stats, settings.tonemap};
 }
 
+/// The resolved config, converted to Python values when first asked for.
+struct ResolvedConfig {
+    YAML::Node node;
+};
+
 /// (hdr, stats, resolved config, tonemap settings); the Python layer makes the display
-/// image from the last when it is first asked for (tone mapping 512² takes longer than
-/// the module's whole overhead may).
+/// image from the last, and the config dict, when first asked for (tone mapping 512²
+/// takes longer than the module's whole overhead may).
 py::tuple toPython(Rendered&& r, double loadMs, const YAML::Node& resolved)
 {
     const auto& tm = r.tonemap;
-    return py::make_tuple(toArray(std::move(r.hdr)), statsDict(r.stats, loadMs), fromYaml(resolved),
+    return py::make_tuple(toArray(std::move(r.hdr)), statsDict(r.stats, loadMs), ResolvedConfig{resolved},
                           py::make_tuple(tm.brightness, tm.contrast, tm.gamma));
 }
 
 py::array_t<uint8_t> displayOf(const py::array& hdr, double brightness, double contrast, double gamma)
 {
-    const Image image = fromArray(hdr, "hdr");
+    // A render's HDR array is its Image (toArray): tone-map that, not a copy of it.
+    const Image* image = imageBehind(hdr);
+    std::optional<Image> converted;
+    if (!image) image = &converted.emplace(fromArray(hdr, "hdr"));
     Image display;
     {
         py::gil_scoped_release release;
-        display = toneMap(image, brightness, contrast, gamma);
+        display = toneMap(*image, brightness, contrast, gamma);
     }
     return toDisplayBytes(display);
 }
@@ -158,6 +170,11 @@ py::list renderMany(int kind, py::handle source, const Overrides& overrides, con
 
 void bindRender(py::module_& m)
 {
+    m.def("_all_finite", [](const py::array_t<float, py::array::c_style | py::array::forcecast>& a) {
+        return allFinite(a.data(), size_t(a.size()));
+    });  // for tests/python/test_render.py
+    py::class_<ResolvedConfig>(m, "_ResolvedConfig")
+        .def("to_python", [](const ResolvedConfig& c) { return fromYaml(c.node); });
     m.def("_render", &renderOne, py::arg("kind"), py::arg("source"), py::arg("overrides"), py::arg("volume"),
           py::arg("threads"), py::arg("data_root"));
     m.def("tonemap", &displayOf, py::arg("hdr"), py::arg("brightness") = 1.0, py::arg("contrast") = 1.0,
