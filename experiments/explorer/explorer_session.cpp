@@ -28,31 +28,19 @@ std::string emit(const YAML::Node& n)
 }
 
 /// The config's `volume.path` as a file `ibatm render` finds from any folder: `data:`
-/// resolved against the data root, a relative path against the config's folder.
+/// resolved against the data root (as `ibatm render` does), a relative path against the
+/// config's folder.
 void absoluteVolumePath(YAML::Node& root, const std::string& configPath, const std::string& dataRootOption)
 {
     YAML::Node vol = root["volume"];
     if (!vol.IsMap() || !vol["path"].IsScalar()) return;
-    const std::string given = vol["path"].Scalar();
-    std::string file = given;
-    if (isDataPath(given)) {
-        const DataRoot dataRoot = findDataRoot(dataRootOption, configPath);
-        file = resolveDataPath(dataRoot, given);
-        std::error_code ec;
-        if (!dataRoot.exists || !fs::is_regular_file(file, ec)) {
-            const YAML::Mark m = vol["path"].Mark();
-            throw ConfigError({configPath, m.line >= 0 ? m.line + 1 : 0, m.column >= 0 ? m.column + 1 : 0},
-                              "volume.path",
-                              "\"" + given + "\": no such file under the data root " +
-                                  (dataRoot.dir.empty() ? std::string("<none>") : dataRoot.dir) + " (" +
-                                  dataRoot.source + "); give --data-root DIR or set IBATM_DATA");
-        }
-    } else if (fs::path(given).is_relative()) {
-        file = (fs::path(configPath).parent_path() / given).string();
-    }
+    const bool fromDataRoot = isDataPath(vol["path"].Scalar());
+    resolveDataVolumePath(root, ConfigOrigin{configPath, {}}, dataRootOption, configPath, "--data-root DIR");
+    fs::path file = vol["path"].Scalar();
+    if (!fromDataRoot && file.is_relative()) file = fs::path(configPath).parent_path() / file;
     std::error_code ec;
     const fs::path absolute = fs::absolute(file, ec);
-    vol["path"] = (ec ? fs::path(file) : absolute.lexically_normal()).string();
+    vol["path"] = (ec ? file : absolute.lexically_normal()).string();
 }
 
 /// A JSON value as the text of `--set KEY=TEXT`.
