@@ -11,3 +11,8 @@ set_target_properties(ibatm_bench_render PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${P
 add_executable(ibatm_bench_batch batch_bench.cpp)
 target_link_libraries(ibatm_bench_batch PRIVATE ibatm_measures ibatm_core benchmark::benchmark ibatm_warnings)
 set_target_properties(ibatm_bench_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# The preprocessing passes (core/voxel_passes.h): voxels per second, warm and fresh memory.
+add_executable(ibatm_bench_preprocess preprocess_bench.cpp)
+target_link_libraries(ibatm_bench_preprocess PRIVATE ibatm_core benchmark::benchmark ibatm_warnings)
+set_target_properties(ibatm_bench_preprocess PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
