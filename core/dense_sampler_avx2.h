@@ -37,9 +37,10 @@ inline Lanes8 loadLanes8(const float* bx, const float* by, const float* bz, cons
             _mm256_loadu_ps(dy), _mm256_loadu_ps(dz), _mm256_loadu_si256(reinterpret_cast<const __m256i*>(k))};
 }
 
-/// A row of 8 samples located: lower-corner voxel offsets and fractions.
+/// A row of 8 samples located: lower-corner voxel offsets, each axis' lower-corner index
+/// (for the stencil layout; dead once inlined for the packed one) and fractions.
 struct Cells8 {
-    __m256i b;
+    __m256i b, ix, iy, iz;
     __m256 fx, fy, fz;
 };
 
@@ -54,12 +55,11 @@ struct Cells8 {
         return _mm256_sub_ps(p, _mm256_cvtepi32_ps(cell));
     };
     Cells8 c;
-    __m256i ix, iy, iz;
-    c.fx = axis(l.bx, l.dx, 0, ix);
-    c.fy = axis(l.by, l.dy, 1, iy);
-    c.fz = axis(l.bz, l.dz, 2, iz);
-    c.b = _mm256_add_epi32(ix, _mm256_add_epi32(_mm256_mullo_epi32(iy, _mm256_set1_epi32(g.strideY)),
-                                                _mm256_mullo_epi32(iz, _mm256_set1_epi32(g.strideZ))));
+    c.fx = axis(l.bx, l.dx, 0, c.ix);
+    c.fy = axis(l.by, l.dy, 1, c.iy);
+    c.fz = axis(l.bz, l.dz, 2, c.iz);
+    c.b = _mm256_add_epi32(c.ix, _mm256_add_epi32(_mm256_mullo_epi32(c.iy, _mm256_set1_epi32(g.strideY)),
+                                                  _mm256_mullo_epi32(c.iz, _mm256_set1_epi32(g.strideZ))));
     return c;
 }
 

@@ -29,14 +29,16 @@ struct Lanes16 {
     __m512i k;
 };
 
-/// A row of 16 samples located: lower-corner voxel offsets and fractions.
+/// A row of 16 samples located: lower-corner voxel offsets, each axis' lower-corner index
+/// (the stencil layout's neighbours start there; unused by the packed layout, so dead once
+/// inlined) and fractions.
 struct Cells16 {
-    __m512i b;
+    __m512i b, ix, iy, iz;
     __m512 fx, fy, fz;
 };
 
 /// Sample i of every lane, clamped to the box: the portable DenseSampler::locate.
-inline Cells16 locate16(const LaneGrid& g, const Lanes16& l, int i)
+[[gnu::always_inline]] inline Cells16 locate16(const LaneGrid& g, const Lanes16& l, int i)
 {
     const __m512 u = _mm512_cvtepi32_ps(_mm512_add_epi32(l.k, _mm512_set1_epi32(i)));
     auto axis = [&](__m512 b, __m512 d, int a, __m512i& cell) {
@@ -46,12 +48,11 @@ inline Cells16 locate16(const LaneGrid& g, const Lanes16& l, int i)
         return _mm512_sub_ps(p, _mm512_cvtepi32_ps(cell));
     };
     Cells16 c;
-    __m512i ix, iy, iz;
-    c.fx = axis(l.bx, l.dx, 0, ix);
-    c.fy = axis(l.by, l.dy, 1, iy);
-    c.fz = axis(l.bz, l.dz, 2, iz);
-    c.b = _mm512_add_epi32(ix, _mm512_add_epi32(_mm512_mullo_epi32(iy, _mm512_set1_epi32(g.strideY)),
-                                                _mm512_mullo_epi32(iz, _mm512_set1_epi32(g.strideZ))));
+    c.fx = axis(l.bx, l.dx, 0, c.ix);
+    c.fy = axis(l.by, l.dy, 1, c.iy);
+    c.fz = axis(l.bz, l.dz, 2, c.iz);
+    c.b = _mm512_add_epi32(c.ix, _mm512_add_epi32(_mm512_mullo_epi32(c.iy, _mm512_set1_epi32(g.strideY)),
+                                                  _mm512_mullo_epi32(c.iz, _mm512_set1_epi32(g.strideZ))));
     return c;
 }
 

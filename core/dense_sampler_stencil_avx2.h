@@ -18,30 +18,6 @@
 
 namespace ibatm::avx2 {
 
-/// Eight samples located as locate8 locates them, with each axis' lower-corner index.
-struct StencilCells8 {
-    __m256i b, ix, iy, iz;
-    __m256 fx, fy, fz;
-};
-
-[[gnu::always_inline]] inline StencilCells8 locateStencil8(const LaneGrid& g, const Lanes8& l, int i)
-{
-    const __m256 u = _mm256_cvtepi32_ps(_mm256_add_epi32(l.k, _mm256_set1_epi32(i)));
-    auto axis = [&](__m256 b, __m256 d, int a, __m256i& cell) {
-        const __m256 p = _mm256_min_ps(_mm256_max_ps(_mm256_add_ps(b, _mm256_mul_ps(u, d)), _mm256_setzero_ps()),
-                                       _mm256_set1_ps(g.max[a]));
-        cell = _mm256_min_epi32(_mm256_cvttps_epi32(p), _mm256_set1_epi32(g.cellMax[a]));
-        return _mm256_sub_ps(p, _mm256_cvtepi32_ps(cell));
-    };
-    StencilCells8 c;
-    c.fx = axis(l.bx, l.dx, 0, c.ix);
-    c.fy = axis(l.by, l.dy, 1, c.iy);
-    c.fz = axis(l.bz, l.dz, 2, c.iz);
-    c.b = _mm256_add_epi32(c.ix, _mm256_add_epi32(_mm256_mullo_epi32(c.iy, _mm256_set1_epi32(g.strideY)),
-                                                  _mm256_mullo_epi32(c.iz, _mm256_set1_epi32(g.strideZ))));
-    return c;
-}
-
 /// One axis' outer-neighbour offsets and difference scales (avx512::StencilAxis16).
 struct StencilAxis8 {
     __m256i m, p;
@@ -197,7 +173,7 @@ struct Weights8 {
 /// s and ∇s/G of eight located samples into s[0..8), gx, gy, gz likewise.
 template <class T>
 [[gnu::always_inline]] inline void stencilRow8(const LaneGrid& g, const StencilGrid& st, const __m256 (&scales)[3],
-                                               const StencilCells8& c, float* s, float* gx, float* gy, float* gz)
+                                               const Cells8& c, float* s, float* gx, float* gy, float* gz)
 {
     const void* v = g.voxels;
     const NativeGather8<T> in{_mm256_set1_ps(g.lo), _mm256_set1_ps(g.hi)};
@@ -252,15 +228,15 @@ template <class T>
     const int64_t rows[12] = {0, sy, sz, sy + sz, -sz, sy - sz, 2 * sz, sy + 2 * sz, -sy, sz - sy, 2 * sy, 2 * sy + sz};
     for (int i = 0; i < n; ++i) {
         alignas(32) int32_t ahead[16];
-        _mm256_store_si256(reinterpret_cast<__m256i*>(ahead), locateStencil8(g, lo, i + kPrefetchAhead).b);
-        _mm256_store_si256(reinterpret_cast<__m256i*>(ahead + 8), locateStencil8(g, hi, i + kPrefetchAhead).b);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(ahead), locate8(g, lo, i + kPrefetchAhead).b);
+        _mm256_store_si256(reinterpret_cast<__m256i*>(ahead + 8), locate8(g, hi, i + kPrefetchAhead).b);
         for (int j : {0, 3, 12, 15}) {
             const char* p = static_cast<const char*>(g.voxels) + int64_t(sizeof(T)) * ahead[j];
             for (const int64_t row : rows) _mm_prefetch(p + row, _MM_HINT_T0);
         }
         const int k = i * 16;
-        stencilRow8<T>(g, st, scales, locateStencil8(g, lo, i), s + k, gx + k, gy + k, gz + k);
-        stencilRow8<T>(g, st, scales, locateStencil8(g, hi, i), s + k + 8, gx + k + 8, gy + k + 8, gz + k + 8);
+        stencilRow8<T>(g, st, scales, locate8(g, lo, i), s + k, gx + k, gy + k, gz + k);
+        stencilRow8<T>(g, st, scales, locate8(g, hi, i), s + k + 8, gx + k + 8, gy + k + 8, gz + k + 8);
     }
 }
 

@@ -25,31 +25,6 @@
 
 namespace ibatm::avx512 {
 
-/// A row of 16 samples located as locate16 locates it (the same operations, so the same
-/// fractions and corner), with each axis' lower-corner index kept for the stencil.
-struct StencilCells16 {
-    __m512i b, ix, iy, iz;
-    __m512 fx, fy, fz;
-};
-
-[[gnu::always_inline]] inline StencilCells16 locateStencil16(const LaneGrid& g, const Lanes16& l, int i)
-{
-    const __m512 u = _mm512_cvtepi32_ps(_mm512_add_epi32(l.k, _mm512_set1_epi32(i)));
-    auto axis = [&](__m512 b, __m512 d, int a, __m512i& cell) {
-        const __m512 p = _mm512_min_ps(_mm512_max_ps(_mm512_add_ps(b, _mm512_mul_ps(u, d)), _mm512_setzero_ps()),
-                                       _mm512_set1_ps(g.max[a]));
-        cell = _mm512_min_epi32(_mm512_cvttps_epi32(p), _mm512_set1_epi32(g.cellMax[a]));
-        return _mm512_sub_ps(p, _mm512_cvtepi32_ps(cell));
-    };
-    StencilCells16 c;
-    c.fx = axis(l.bx, l.dx, 0, c.ix);
-    c.fy = axis(l.by, l.dy, 1, c.iy);
-    c.fz = axis(l.bz, l.dz, 2, c.iz);
-    c.b = _mm512_add_epi32(c.ix, _mm512_add_epi32(_mm512_mullo_epi32(c.iy, _mm512_set1_epi32(g.strideY)),
-                                                  _mm512_mullo_epi32(c.iz, _mm512_set1_epi32(g.strideZ))));
-    return c;
-}
-
 /// One axis' stencil for a row: offsets (from the lower corner) of the outer neighbours
 /// below corner 0 (m) and above corner 1 (p), and the scales of the two corners'
 /// differences, scale[i+ − i−] (stencilSample's k[a][0] and k[a][1]).
@@ -183,14 +158,14 @@ template <class T>
     // stencil needs): the four corner rows and those below and above them in y and z,
     // which missed the cache most (the first gathers of the y and z neighbours took a
     // quarter of the loop's time at 256³).
-    StencilCells16 ring[kPrefetchAhead];
+    Cells16 ring[kPrefetchAhead];
     const int64_t sy = int64_t(sizeof(T)) * g.strideY, sz = int64_t(sizeof(T)) * g.strideZ;
     const int64_t rows[12] = {0, sy, sz, sy + sz, -sz, sy - sz, 2 * sz, sy + 2 * sz, -sy, sz - sy, 2 * sy, 2 * sy + sz};
-    for (int i = 0; i < kPrefetchAhead && i < n; ++i) ring[i] = locateStencil16(g, l, i);
+    for (int i = 0; i < kPrefetchAhead && i < n; ++i) ring[i] = locate16(g, l, i);
     for (int i = 0; i < n; ++i) {
-        StencilCells16& slot = ring[i % kPrefetchAhead];
-        const StencilCells16 c = slot;
-        slot = locateStencil16(g, l, i + kPrefetchAhead);
+        Cells16& slot = ring[i % kPrefetchAhead];
+        const Cells16 c = slot;
+        slot = locate16(g, l, i + kPrefetchAhead);
         // In the loop itself: GCC dropped these prefetches from a lambda (as it drops a
         // function's that only prefetches, see RowsAhead).
         alignas(64) int32_t ahead[16];
