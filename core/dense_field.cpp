@@ -1,5 +1,6 @@
 /// @file dense_field.cpp
 /// @brief DenseField: value normalisation (SPEC §1) and voxel gradients (SPEC §2).
+#include "core/consumed_slabs.h"
 #include "core/errors.h"
 #include "core/macro_grid.h"
 #include "core/memory_limit.h"
@@ -10,6 +11,7 @@
 #include <cmath>
 #include <cstring>
 #include <limits>
+#include <optional>
 
 namespace ibatm {
 
@@ -67,8 +69,8 @@ DenseField::DenseField(std::shared_ptr<const RawGrid> raw, std::optional<std::ar
 
 VoxelArray DenseField::normalisedValues() const
 {
-    VoxelArray values(mRaw->voxelCount());
-    normaliseValues(*mRaw, mStats.windowLo, mStats.windowHi, values.data());
+    VoxelArray values(raw().voxelCount());
+    normaliseValues(raw(), mStats.windowLo, mStats.windowHi, values.data());
     return values;
 }
 
@@ -84,7 +86,8 @@ uint64_t DenseField::packedBytesFor(const std::array<int64_t, 3>& d)
 
 uint64_t DenseField::volumeBytes() const
 {
-    return uint64_t(mRaw->data.size()) + uint64_t(mConverted.size() + mValueGradients.size()) * sizeof(float);
+    const uint64_t native = mRaw ? uint64_t(mRaw->data.size()) : 0;
+    return native + uint64_t(mConverted.size() + mValueGradients.size()) * sizeof(float);
 }
 
 GradientLayout DenseField::chooseGradientLayout() const
@@ -118,7 +121,7 @@ float DenseField::stencilGradientComponent(int64_t i, int64_t j, int64_t k, int 
     return float(double(float(g)) * inv);
 }
 
-void DenseField::computeGradients()
+void DenseField::computeGradients(NativeVoxels after)
 {
     if (hasGradients()) return;
     const double lo = mStats.windowLo, hi = mStats.windowHi;
@@ -133,11 +136,23 @@ void DenseField::computeGradients()
     // Uninitialised: the pass writes every record (zeros between rows and slabs), so
     // the layout's pages are first touched there, on every core, not by a serial fill.
     VoxelArray packed(size_t(4 * packedRecordCount(mGeom.dims, pitch)));
-    packValueGradients(*mRaw, lo, hi, gMax, pitch, packed.data(), &mGradientCells, MacroGrid::kCell);
+    std::optional<ConsumedSlabs> consumed;
+    if (after == NativeVoxels::Release && mRaw.use_count() == 1 && !mRaw->data.isView()) {
+        // Exclusively ours (no Python array, no other field shares it): its pages may go.
+        const size_t slab = size_t(mGeom.dims[0] * mGeom.dims[1]) * voxelTypeSize(mRaw->type);
+        consumed.emplace(const_cast<std::byte*>(mRaw->data.data()), slab, mGeom.dims[2]);
+    }
+    packValueGradients(*mRaw, lo, hi, gMax, pitch, packed.data(), &mGradientCells, MacroGrid::kCell,
+                       consumed ? &*consumed : nullptr);
     mGradientMax = gMax;
     mPackedStrides = pitch;
     mValueGradients = std::move(packed);
     mHasGradients = true;
+    if (consumed) {
+        mRaw.reset();
+        VoxelArray().swap(mConverted);
+        mSampled.data = nullptr;
+    }
 }
 
 std::array<int64_t, 3> packedStridesFor(const std::array<int64_t, 3>& dims)

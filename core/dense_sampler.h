@@ -260,6 +260,7 @@ private:
     {
         const SampledVoxels& v = field.sampledVoxels();
         const VolumeStats& st = field.stats();
+        if (!field.holdsNativeVoxels()) return false;  // only the packed records are left
         if (v.data != static_cast<const void*>(field.raw().data.data())) return false;  // a converted copy
         const float lo = float(v.lo), hi = float(v.hi), dataMin = float(st.dataMin), dataMax = float(st.dataMax);
         if (st.nonFinite != 0 || !(dataMin >= lo) || !(dataMax <= hi)) return false;

@@ -19,8 +19,9 @@ struct Preparation {
 
 /// Makes what a render sampling `inputs` (MeasureNeeds bits) needs of the volume: ∇s/G
 /// when it reads g, and the macro grid when `macroGrid` (a skipping fast render). Both
-/// are idempotent, so a volume rendered again pays nothing.
-Preparation prepareVolume(Volume& volume, uint32_t inputs, bool macroGrid);
+/// are idempotent, so a volume rendered again pays nothing. `after` as in
+/// DenseField::computeGradients().
+Preparation prepareVolume(Volume& volume, uint32_t inputs, bool macroGrid, NativeVoxels after = NativeVoxels::Keep);
 
 /// The smallest empty cell worth a ray's walk (a macro-grid level) for a render that
 /// samples `inputs`.

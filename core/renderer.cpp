@@ -57,7 +57,7 @@ std::optional<SkipCells> skipCellsFor(const Volume& volume, bool skipping, Mode 
     return std::optional<SkipCells>(std::in_place, *volume.macro, tf, walkLevel(volume, inputs));
 }
 
-Preparation prepareVolume(Volume& volume, uint32_t inputs, bool macroGrid)
+Preparation prepareVolume(Volume& volume, uint32_t inputs, bool macroGrid, NativeVoxels after)
 {
     auto msSince = [](std::chrono::steady_clock::time_point start) {
         return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -65,7 +65,7 @@ Preparation prepareVolume(Volume& volume, uint32_t inputs, bool macroGrid)
     Preparation p;
     if (inputs & kNeedGradient) {
         const auto start = std::chrono::steady_clock::now();
-        volume.computeGradients();
+        volume.computeGradients(after);
         p.gradientMs = msSince(start);
     }
     if (macroGrid) {
@@ -95,7 +95,9 @@ RenderResult renderFast(const Volume& volume, const RenderSettings& settings)
     });
 }
 
-RenderResult render(Volume& volume, const RenderSettings& unbound)
+namespace {
+
+RenderResult renderWith(Volume& volume, const RenderSettings& unbound, NativeVoxels after)
 {
     // Measures that precompute from the volume get their bound copies.
     RenderSettings settings = unbound;
@@ -106,8 +108,8 @@ RenderResult render(Volume& volume, const RenderSettings& unbound)
         m.bound = true;
     }
     const double bindMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - bindStart).count();
-    const Preparation prep =
-        prepareVolume(volume, requiredInputs(settings), settings.skipping && settings.precision == Precision::Float);
+    const Preparation prep = prepareVolume(volume, requiredInputs(settings),
+                                           settings.skipping && settings.precision == Precision::Float, after);
     RenderResult r = settings.precision == Precision::Double ? renderReference(volume, settings)
                                                              : renderFast(volume, settings);
     r.stats.gradientMs = prep.gradientMs;
@@ -117,6 +119,21 @@ RenderResult render(Volume& volume, const RenderSettings& unbound)
     r.stats.skipGridMs = prep.skipGridMs;
     r.stats.bindMs = bindMs;
     return r;
+}
+
+}  // namespace
+
+RenderResult render(Volume& volume, const RenderSettings& settings)
+{
+    return renderWith(volume, settings, NativeVoxels::Keep);
+}
+
+RenderResult renderOnce(Volume&& volume, const RenderSettings& settings)
+{
+    // With g, the fast path samples s from the packed records too, never the native voxels.
+    const bool recordsOnly = settings.precision == Precision::Float && (requiredInputs(settings) & kNeedGradient);
+    Volume last = std::move(volume);
+    return renderWith(last, settings, recordsOnly ? NativeVoxels::Release : NativeVoxels::Keep);
 }
 
 }  // namespace ibatm

@@ -36,6 +36,12 @@ struct RenderResult {
 /// are used as they are). Deterministic for any thread count and tile size.
 RenderResult render(Volume& volume, const RenderSettings& settings);
 
+/// render() of a volume that is not rendered again (`ibatm render`): where the render
+/// samples only the packed records, the native voxels are freed while they are packed
+/// (DenseField::computeGradients with NativeVoxels::Release), so the two never take their
+/// full size together. The same image and stats as render() but for `volumeBytes`.
+RenderResult renderOnce(Volume&& volume, const RenderSettings& settings);
+
 /// The fast path: float, segment-wise measures, tiles over every core. Expects what
 /// render() prepares (gradients when needed; bound measures); skips only if
 /// volume.macro is built.

@@ -16,6 +16,7 @@
 #include <cmath>
 #include <memory>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -103,6 +104,10 @@ struct GradientPolicy {
     uint64_t budgetBytes = 0;  ///< 0: defaultMemoryBudget() (core/memory_limit.h)
 };
 
+/// Whether DenseField::computeGradients() may free the native voxels once the packed
+/// records hold everything a float render samples.
+enum class NativeVoxels { Keep, Release };
+
 /// A dense volume: the native grid (the input of the fast path's values and of the
 /// float64 reference path) and, once computed, the packed {s, ∇s/G} layout.
 class DenseField {
@@ -112,7 +117,14 @@ public:
 
     const VolumeGeometry& geometry() const { return mGeom; }
     const VolumeStats& stats() const { return mStats; }
-    const RawGrid& raw() const { return *mRaw; }
+    /// The native voxels. @throw std::logic_error once computeGradients() released them.
+    const RawGrid& raw() const
+    {
+        if (!mRaw) throw std::logic_error("the volume's native voxels were released after packing");
+        return *mRaw;
+    }
+    /// False once computeGradients(NativeVoxels::Release) freed the native voxels.
+    bool holdsNativeVoxels() const { return mRaw != nullptr; }
     /// Sets VolumeStats::source and ::checksum (the loader knows the file, not the grid).
     void setSource(const std::string& source, const std::string& checksum)
     {
@@ -128,7 +140,7 @@ public:
     /// float(normaliseValue(v)) of the voxel at a linear index: s of SPEC §1 in float.
     float normalisedValue(size_t index) const
     {
-        return float(normaliseValue(mRaw->at(index), mStats.windowLo, mStats.windowHi));
+        return float(normaliseValue(raw().at(index), mStats.windowLo, mStats.windowHi));
     }
     /// A float copy of every voxel's s, x fastest (for measures and tests that need the
     /// normalised volume itself; the renderer samples the native voxels instead).
@@ -138,8 +150,12 @@ public:
     /// divided by the largest |∇s|): computes G, and in the packed layout the records at
     /// every voxel centre. The layout follows the policy (setGradientPolicy). Idempotent;
     /// call before rendering when a measure, threshold, shading or mode needs g. Uses
-    /// every core.
-    void computeGradients();
+    /// every core. With NativeVoxels::Release, in the packed layout, native voxels this
+    /// field alone owns go back to the kernel as the packing pass reads them for the last
+    /// time (ConsumedSlabs), so they and the records never take their full size together;
+    /// afterwards only the records may be sampled: for a float render that needs g and is
+    /// the volume's last (renderOnce()).
+    void computeGradients(NativeVoxels after = NativeVoxels::Keep);
     bool hasGradients() const { return mHasGradients; }
     void setGradientPolicy(const GradientPolicy& policy) { mPolicy = policy; }
     const GradientPolicy& gradientPolicy() const { return mPolicy; }
@@ -177,7 +193,7 @@ public:
     /// The normalised value at voxel (i, j, k) in double, from the native value.
     double valueDouble(int64_t i, int64_t j, int64_t k) const
     {
-        return normaliseValue(mRaw->at(i, j, k), mStats.windowLo, mStats.windowHi);
+        return normaliseValue(raw().at(i, j, k), mStats.windowLo, mStats.windowHi);
     }
 
 private:
@@ -207,7 +223,7 @@ struct Volume {
     const VolumeGeometry& geometry() const;
     const VolumeStats& stats() const;
     /// Computes gradients for whichever field this is (see DenseField::computeGradients).
-    void computeGradients();
+    void computeGradients(NativeVoxels after = NativeVoxels::Keep);
     bool hasGradients() const;
     /// (Re)builds `macro` when it is missing, or lacks the gradient bounds it could now have.
     void buildMacroGrid();

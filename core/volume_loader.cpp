@@ -35,9 +35,9 @@ const VolumeStats& Volume::stats() const
     return vdb->stats();
 }
 
-void Volume::computeGradients()
+void Volume::computeGradients(NativeVoxels after)
 {
-    if (dense) dense->computeGradients();
+    if (dense) dense->computeGradients(after);
     if (vdb) vdb->computeGradients();
 }
 

@@ -9,6 +9,7 @@
 /// plain per-voxel formula (tests/unit/voxel_passes_test.cpp holds them to it).
 #include "core/voxel_passes.h"
 
+#include "core/consumed_slabs.h"
 #include "core/volume.h"
 #include "core/voxel_rows.h"
 
@@ -198,7 +199,8 @@ int64_t packedRecordCount(const std::array<int64_t, 3>& dims, const std::array<i
 }
 
 void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
-                        const std::array<int64_t, 3>& strides, float* out, std::vector<CellRange>* cells, int cell)
+                        const std::array<int64_t, 3>& strides, float* out, std::vector<CellRange>* cells, int cell,
+                        ConsumedSlabs* consumed)
 {
     const double inv = gMax > 0 ? 1.0 / gMax : 0.0;
     // Streaming stores need 16-byte records aligned to 16 bytes.
@@ -226,6 +228,7 @@ void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
                                 const int64_t gap = at + int64_t(nx);
                                 if (next > gap) std::memset(out + 4 * gap, 0, size_t(next - gap) * 16);
                                 if (rows) rows->addRow(j, k, sRow.data(), gRow.data());
+                                if (consumed && j + 1 == d[1]) consumed->outputDone(k);
                             });
 #if defined(__AVX__)
             if (stream) _mm_sfence();  // the streamed records are visible before the task ends

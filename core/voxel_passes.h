@@ -16,6 +16,8 @@
 
 namespace ibatm {
 
+class ConsumedSlabs;
+
 /// What a scan of the native values finds (SPEC §1).
 struct ValueRange {
     double min = 0, max = 0;  ///< over finite voxels; both 0 when none is finite
@@ -45,9 +47,11 @@ int64_t packedRecordCount(const std::array<int64_t, 3>& dims, const std::array<i
 /// packedRecordCount() (between rows and slabs, and past the last voxel): `out` may be
 /// uninitialised memory, which the pass then touches first on every core. With
 /// `cells`, the same pass also gives what cellRanges(grid, lo, hi, gMax, cell) would.
+/// With `consumed` (over the grid's slabs), the pass reports each output slab written, so
+/// that its input goes back to the kernel as the pass runs.
 void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
                         const std::array<int64_t, 3>& strides, float* out, std::vector<CellRange>* cells = nullptr,
-                        int cell = 8);
+                        int cell = 8, ConsumedSlabs* consumed = nullptr);
 
 /// The ranges of MacroGrid's fine cells: along an axis of n voxels there are
 /// max(1, ⌈(n − 1)/cell⌉) cells, cell c spanning voxels [c·cell − 1, (c + 1)·cell + 1]

@@ -196,7 +196,7 @@ int runRenderCommand(const Args& args)
         if (!o->empty()) outputs.push_back(*o);
     handleInterrupts(outputs);
 
-    const RenderResult result = render(job.volume, job.settings);
+    const RenderResult result = renderOnce(std::move(job.volume), job.settings);
     requireFinite(result.image);
 
     // Two phases: every temporary, then every rename.
