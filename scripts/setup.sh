@@ -8,6 +8,7 @@ packages=(
   libopenvdb-dev libboost-iostreams-dev libtbb-dev
   libopenexr-dev libpng-dev   # EXR and PNG, written and read directly (core/exr_io.h, png_io.h)
   libopenimageio-dev openimageio-tools   # other formats and montage text, loaded on demand (modules/oiio)
+  python3-openvdb     # experiments/benchmarks/vdb_first_image.py writes the padded smoke volume
   libyaml-cpp-dev libeigen3-dev zlib1g-dev libxxhash-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-skimage python3-matplotlib python3-openimageio
