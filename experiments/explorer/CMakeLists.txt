@@ -14,7 +14,7 @@ add_custom_command(OUTPUT ${IBATM_PAGE_HEADER}
           ${CMAKE_CURRENT_SOURCE_DIR}/embed_page.cmake
   COMMENT "Embedding the explorer page")
 
-add_library(ibatm_explorer STATIC explore_command.cpp explorer_session.cpp explorer_server.cpp hangup_watch.cpp
+add_library(ibatm_explorer STATIC explore_command.cpp explorer_session.cpp explorer_server.cpp frame_bytes.cpp hangup_watch.cpp
   save_folder.cpp
   ${IBATM_PAGE_HEADER})
 target_include_directories(ibatm_explorer PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)

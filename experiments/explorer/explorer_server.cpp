@@ -4,6 +4,7 @@
 #include "core/image_io.h"
 #include "core/tonemap.h"
 #include "experiments/explorer/explorer_page.h"
+#include "experiments/explorer/frame_bytes.h"
 #include "experiments/explorer/hangup_watch.h"
 
 #include <httplib.h>
@@ -60,14 +61,14 @@ int intField(const json& body, const char* key, int def, int lo, int hi)
     return it->get<int>();
 }
 
-/// The display image as bytes, each round(clamp(v, 0, 1) * 255) as the PNG holds it.
-void appendRgb8(const Image& display, std::string& out)
+/// A request's "format": "rgb" (the default) or "rgba" (the page's: ImageData's layout).
+int channelsOf(const json& body)
 {
-    out.reserve(out.size() + display.pixels.size());
-    for (const float v : display.pixels) {
-        const float c = std::isfinite(v) ? std::clamp(v, 0.0f, 1.0f) : 0.0f;
-        out.push_back(char(static_cast<unsigned char>(std::lround(c * 255.0f))));
-    }
+    const auto it = body.find("format");
+    if (it == body.end()) return 3;
+    if (it->is_string() && *it == "rgb") return 3;
+    if (it->is_string() && *it == "rgba") return 4;
+    throw UsageError("\"format\" must be \"rgb\" or \"rgba\"");
 }
 
 Image display(const RenderResult& r, const RenderSettings& s)
@@ -184,6 +185,7 @@ void ExplorerServer::routes()
         const json body = requestBody(req);
         ExploreFrame frame = mSession.parse(setOf(body));
         const int preview = intField(body, "preview", 1, 1, 16);
+        const int channels = channelsOf(body);
         scaleDown(frame.settings.camera, preview);
         std::atomic<uint64_t> stop{0};
         frame.settings.cancel = {&stop, 0};
@@ -198,8 +200,7 @@ void ExplorerServer::routes()
             r = mSession.render(frame);
         }
         if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
-        std::string bytes;
-        appendRgb8(display(r, frame.settings), bytes);
+        std::string bytes = frameBytes(r.image, frame.settings.tonemap, channels);
         const auto& s = r.stats;
         res.set_header("X-Ibatm-Width", std::to_string(s.width));
         res.set_header("X-Ibatm-Height", std::to_string(s.height));
@@ -250,7 +251,7 @@ void ExplorerServer::routes()
         }
         if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
         std::string bytes;
-        for (size_t i = 0; i < results.size(); ++i) appendRgb8(display(results[i], frames[i].settings), bytes);
+        for (size_t i = 0; i < results.size(); ++i) bytes += frameBytes(results[i].image, frames[i].settings.tonemap, 3);
         res.set_header("X-Ibatm-Thumbs", labels.dump());
         res.set_content(std::move(bytes), "application/octet-stream");
     }));

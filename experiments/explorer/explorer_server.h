@@ -4,9 +4,10 @@
 /// Routes (every body JSON; `set` is an object of dotted config keys):
 /// - `GET /` the page (embedded in the binary);
 /// - `GET /api/info` measures, modes, base values;
-/// - `POST /api/render {set, preview}` → the tone-mapped frame as raw RGB8, rows top
-///   first, its size and stats in X-Ibatm-* headers; `preview` (1-16) divides width and
-///   height. 204 (no content, X-Ibatm-Superseded) when a newer request superseded it;
+/// - `POST /api/render {set, preview, format}` → the tone-mapped frame as raw RGB8 (or
+///   RGBA8 with alpha 255 at `format: "rgba"`, the page's), rows top first, its size and
+///   stats in X-Ibatm-* headers; `preview` (1-16) divides width and height. 204 (no
+///   content, X-Ibatm-Superseded) when a newer request superseded it;
 /// - `POST /api/neighbourhood {set, step}` → each available measure's weight −/+ a step as
 ///   thumbnails, one RGB8 block after the other; their labels in X-Ibatm-Thumbs;
 /// - `POST /api/save {name, set}`, `POST /api/experiment {experiment, variant, set}`,

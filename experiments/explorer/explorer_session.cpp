@@ -161,6 +161,16 @@ ExplorerSession::ExplorerSession(const std::string& configPath, const std::strin
     // shading, most measures) and the macro cells for skipping.
     mVolume.computeGradients();
     mVolume.buildMacroGrid();
+    // And every measure's own precomputation (Measure::bind), here rather than in the
+    // first request that names it: the first neighbourhood (every measure) spent ~250 ms
+    // binding on the engine CT, a stretch the render lock is held and no frame can stop.
+    for (const auto& name : mRegistry.names()) {
+        try {
+            bound(parseLocked(json{{"compositing.weights." + name, 1.0}}));
+        } catch (const Error&) {
+            // not available without parameters (info() says why)
+        }
+    }
 }
 
 ExploreFrame ExplorerSession::parse(const json& set) const

@@ -4,8 +4,11 @@
 #include <dirent.h>
 #include <netinet/in.h>
 #include <poll.h>
+#include <sys/eventfd.h>
 #include <sys/socket.h>
+#include <unistd.h>
 
+#include <cerrno>
 #include <cstdlib>
 #include <cstring>
 
@@ -64,22 +67,26 @@ HangupWatch::HangupWatch(const std::string& remoteAddr, int remotePort, int loca
 {
     const int fd = findSocket(remoteAddr, remotePort, localPort);
     if (fd < 0) return;
+    mWake = ::eventfd(0, EFD_CLOEXEC);
+    if (mWake < 0) return;
     // The handler owns the socket until it returns, and this thread ends before that.
     mThread = std::thread([this, fd, &stop] {
-        while (!mDone.load()) {
-            pollfd p {fd, POLLRDHUP, 0};
-            if (::poll(&p, 1, 10) > 0 && (p.revents & (POLLRDHUP | POLLHUP | POLLERR | POLLNVAL))) {
-                stop.fetch_add(1);
-                return;
-            }
+        pollfd p[2] = {{fd, POLLRDHUP, 0}, {mWake, POLLIN, 0}};
+        while (::poll(p, 2, -1) < 0 && errno == EINTR) {
         }
+        if (p[0].revents & (POLLRDHUP | POLLHUP | POLLERR | POLLNVAL)) stop.fetch_add(1);
     });
 }
 
 HangupWatch::~HangupWatch()
 {
-    mDone.store(true);
-    if (mThread.joinable()) mThread.join();
+    if (mThread.joinable()) {
+        const uint64_t one = 1;
+        while (::write(mWake, &one, sizeof one) < 0 && errno == EINTR) {
+        }
+        mThread.join();
+    }
+    if (mWake >= 0) ::close(mWake);
 }
 
 }  // namespace ibatm

@@ -6,7 +6,9 @@
 /// remote address) and polls it for a hang-up while the handler renders. On a hang-up
 /// it raises `stop`, the render's CancelFlag, and the render ends before its next tile.
 /// A client that half-closes its side after the request (shutdown(SHUT_WR)) counts as
-/// gone: browsers and the usual HTTP clients do not.
+/// gone: browsers and the usual HTTP clients do not. The destructor wakes the thread
+/// through an eventfd, so ending a watch costs no poll interval (it held every frame's
+/// answer up to 10 ms).
 #pragma once
 
 #include <atomic>
@@ -26,7 +28,7 @@ public:
     HangupWatch& operator=(const HangupWatch&) = delete;
 
 private:
-    std::atomic<bool> mDone{false};
+    int mWake = -1;  ///< eventfd the destructor signals
     std::thread mThread;
 };
 

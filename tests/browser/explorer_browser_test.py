@@ -136,8 +136,13 @@ def check_page(ibatm, screenshot):
             last = move_slider(driver, "compositing.weights.max_gradient", p)
             time.sleep(0.01)
         wait_full(driver, last)
-        seqs = [t["seq"] for t in driver.execute_script("return window.ibatm.timings")[shown_before:]]
+        shown = driver.execute_script("return window.ibatm.timings")[shown_before:]
+        seqs = [t["seq"] for t in shown]
         assert seqs == sorted(seqs), f"a frame was shown after a newer one: {seqs}"
+        kinds = [(t["seq"], t["kind"]) for t in shown]
+        for i, (seq, kind) in enumerate(kinds):
+            assert kind == "preview" or (seq, "preview") not in kinds[i + 1:], f"a preview after its full frame: {kinds}"
+        assert kinds[-1] == (last, "full"), kinds
         status, _, expected = server.render(driver.execute_script("return window.ibatm.state()"))
         assert status == 200 and frame_rgb(driver) == expected, "the last frame is not the last state's"
         weighted = frame_rgb(driver)

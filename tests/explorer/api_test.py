@@ -65,6 +65,15 @@ class ApiTest(unittest.TestCase):
         _, _, again = self.server.render({"camera.azimuth": 40})
         self.assertNotEqual(other, same)
         self.assertEqual(same, again)
+        # RGBA (the page's): the same bytes with alpha 255.
+        status, _, rgba = self.server.request("/api/render", {"set": {"camera.azimuth": 40}, "format": "rgba"})
+        self.assertEqual((status, len(rgba)), (200, 64 * 64 * 4))
+        self.assertEqual(bytes(b for i, b in enumerate(rgba) if i % 4 != 3), same)
+        self.assertEqual(set(rgba[3::4]), {255})
+        for bad in ("RGB", "png", 3):
+            status, _, body = self.server.request("/api/render", {"set": {}, "format": bad})
+            self.assertEqual(status, 400, bad)
+            self.assertIn('"format"', json.loads(body)["error"])
 
     def test_bad_values_get_the_render_message(self):
         cases = [("compositing.weights.max_gradient", "-1"), ("compositing.weights.max_gradiant", "1"),
@@ -120,6 +129,11 @@ class ApiTest(unittest.TestCase):
             self.assertEqual(a.read(), b.read())
         # The frame the page was sent holds the PNG's pixels.
         self.assertEqual(png_rgb(os.path.join(out, "r.png")), frame)
+        # So does one at gamma 1 (where frameBytes skips the power) with brightness and contrast.
+        toned = dict(state, **{"tonemap.brightness": 1.7, "tonemap.contrast": 1.2, "tonemap.gamma": 1.0})
+        _, _, toned_frame = self.server.render(toned)
+        self.assertEqual(self.server.request("/api/export", {"name": "toned", "set": toned})[0], 200)
+        self.assertEqual(png_rgb(os.path.join(self.saves, "toned.png")), toned_frame)
 
     def test_experiment_variants(self):
         body = {"experiment": "trial", "variant": "bones", "set": {"compositing.weights.max_gradient": 1.5}}

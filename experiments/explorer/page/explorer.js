@@ -1,24 +1,32 @@
 // The explorer page: controls → state (dotted config keys) → /api/render → #frame.
-// While a control or the camera moves, each input asks for a preview at a quarter of
-// the resolution; when its preview is on screen and no newer input came, the full
-// frame follows. Each input aborts the request before it (the server stops that
-// render between tiles), and a response is drawn only when it belongs to the newest
-// input, so no frame older than the latest input is ever shown after it.
+// While a control or the camera moves, each input asks for a preview at a reduced
+// resolution (adaptPreview); as soon as its render is done and no newer input came,
+// the full frame is asked for. Each input aborts the requests before it (the server
+// stops that render between tiles), and a response is drawn only when it belongs to
+// the newest input (a preview never after its own full frame), so no frame older than
+// the latest input is ever shown after it. The weight neighbourhood follows once the
+// view has rested THUMB_REST ms.
 'use strict';
 
-const PREVIEW = 4;
+// A preview divides width and height by ibatm.previewDivisor, adapted (adaptPreview)
+// within [PREVIEW_MIN, PREVIEW_MAX] so that it renders in about PREVIEW_MS.
+const PREVIEW_MIN = 2, PREVIEW_MAX = 8, PREVIEW_MS = 15;
+const THUMB_REST = 300;
 const token = new URLSearchParams(location.search).get('token') || '';
 const headers = Object.assign({'Content-Type': 'application/json'}, token ? {'X-Ibatm-Token': token} : {});
 const $ = (id) => document.getElementById(id);
 
 // For scripts and tests: what happened, measured with performance.now().
-const ibatm = window.ibatm = {timings: [], frames: 0, fullFrames: 0, seq: 0, shown: -1, ready: false, state: null};
+const ibatm = window.ibatm = {timings: [], frames: 0, fullFrames: 0, seq: 0, shown: -1, ready: false, state: null,
+  previewDivisor: 4};
 
 let info = null;
 let state = {};          // dotted key → value, every key the page controls
 const inputTime = [];    // performance.now() of each input, by sequence number
-let frameRequest = null; // AbortController of the frame in flight
+let frameRequests = [];  // AbortControllers of the newest input's frames in flight
+let fullDrawn = 0;       // the input whose full frame was drawn last
 let thumbRequest = null;
+let thumbTimer = 0;      // the neighbourhood waits until the view rests (THUMB_REST ms)
 
 // --- scales: a slider position in [0, 1000] ↔ a value ----------------------------------
 const linear = (lo, hi) => ({
@@ -152,53 +160,79 @@ function initialState() {
 function changed() {
   const seq = ++ibatm.seq;
   inputTime[seq] = performance.now();
+  for (const ctl of frameRequests) ctl.abort();
+  frameRequests = [];
+  if (thumbRequest) thumbRequest.abort();
+  clearTimeout(thumbTimer);
+  requestFrame(seq, ibatm.previewDivisor);  // first: the controls and the URL follow while it renders
   showControls();
   writeUrl();
-  if (thumbRequest) thumbRequest.abort();
-  requestFrame(seq, PREVIEW);
+}
+
+// The preview's divisor follows its render time: one step up while it takes longer
+// than PREVIEW_MS, one down while the next smaller divisor would still fit (the time
+// of a frame goes roughly with divisor^-1.5 here: rays further apart miss the cache more).
+function adaptPreview(renderMs) {
+  const d = ibatm.previewDivisor;
+  if (renderMs > PREVIEW_MS && d < PREVIEW_MAX) ibatm.previewDivisor = d + 1;
+  else if (d > PREVIEW_MIN && renderMs * Math.pow(d / (d - 1), 1.5) < 0.8 * PREVIEW_MS) ibatm.previewDivisor = d - 1;
 }
 
 function requestFrame(seq, preview) {
-  if (frameRequest) frameRequest.abort();
-  const ctl = frameRequest = new AbortController();
-  fetch('/api/render', {method: 'POST', headers, signal: ctl.signal, body: JSON.stringify({set: state, preview})})
+  const ctl = new AbortController();
+  frameRequests.push(ctl);
+  // Where the time goes, in ms after the input: sent, answer's headers, body read, drawn.
+  const parts = {sentMs: performance.now() - inputTime[seq]};
+  fetch('/api/render', {method: 'POST', headers, signal: ctl.signal, body: JSON.stringify({set: state, preview, format: 'rgba'})})
     .then(async (res) => {
+      parts.headersMs = performance.now() - inputTime[seq];
       if (res.status === 204) return;  // superseded by a newer request
       if (!res.ok) { if (seq === ibatm.seq) showError((await res.json()).error); return; }
+      // The full frame is asked for as soon as the preview's render is done (its answer
+      // has begun), not after the preview is read and drawn: the server renders one
+      // frame at a time, so the full frame's request supersedes nothing of this input.
+      if (preview > 1 && seq === ibatm.seq) requestFrame(seq, 1);
       const w = Number(res.headers.get('X-Ibatm-Width')), h = Number(res.headers.get('X-Ibatm-Height'));
       const stats = {renderMs: Number(res.headers.get('X-Ibatm-Render-Ms')),
         samples: Number(res.headers.get('X-Ibatm-Samples')), nominal: Number(res.headers.get('X-Ibatm-Samples-Nominal'))};
       const bytes = new Uint8Array(await res.arrayBuffer());
-      if (seq !== ibatm.seq) return;  // a newer input came while this was on its way
-      if (preview > 1) requestFrame(seq, 1);  // the full frame renders while this one is drawn
+      parts.bodyMs = performance.now() - inputTime[seq];
+      if (preview > 1) adaptPreview(stats.renderMs);
+      // Drawn only for the newest input, and a preview never over its own full frame.
+      if (seq !== ibatm.seq || (preview > 1 && fullDrawn === seq)) return;
+      if (preview === 1) fullDrawn = seq;
       draw(bytes, w, h);
+      parts.drawnMs = performance.now() - inputTime[seq];
       requestAnimationFrame(() => {
         if (seq !== ibatm.seq) return;
         const ms = performance.now() - inputTime[seq];
-        ibatm.timings.push({seq, kind: preview > 1 ? 'preview' : 'full', ms, renderMs: stats.renderMs, width: w, height: h});
+        ibatm.timings.push(Object.assign({seq, kind: preview > 1 ? 'preview' : 'full', ms, renderMs: stats.renderMs,
+          width: w, height: h}, parts));
         ibatm.frames++;
         ibatm.shown = seq;
         showStats(stats, w, h, preview);
         showError('');
-        if (preview === 1) { ibatm.fullFrames++; ibatm.ready = true; requestNeighbourhood(seq); }
+        if (preview === 1) {
+          ibatm.fullFrames++;
+          ibatm.ready = true;
+          // Thumbnails hold the render lock until stopped between tiles: while the view
+          // still moves, they would delay its next frame.
+          thumbTimer = setTimeout(() => { if (seq === ibatm.seq) requestNeighbourhood(seq); }, THUMB_REST);
+        }
       });
     })
     .catch((e) => { if (e.name !== 'AbortError' && seq === ibatm.seq) showError(String(e)); });
 }
 
 const scratch = document.createElement('canvas');
-function draw(rgb, w, h) {
+// rgba: the server's RGBA8 rows, ImageData's own layout (no copy per pixel).
+function draw(rgba, w, h) {
   const canvas = $('frame');
   const W = state['camera.width'] || info.base['camera.width'], H = state['camera.height'] || info.base['camera.height'];
   if (canvas.width !== W || canvas.height !== H) { canvas.width = W; canvas.height = H; }
   const target = (w === W && h === H) ? canvas : scratch;
-  target.width = w; target.height = h;
-  const ctx = target.getContext('2d');
-  const img = ctx.createImageData(w, h);
-  for (let i = 0, j = 0; i < w * h; ++i, j += 3) {
-    img.data[4 * i] = rgb[j]; img.data[4 * i + 1] = rgb[j + 1]; img.data[4 * i + 2] = rgb[j + 2]; img.data[4 * i + 3] = 255;
-  }
-  ctx.putImageData(img, 0, 0);
+  if (target.width !== w || target.height !== h) { target.width = w; target.height = h; }
+  target.getContext('2d').putImageData(new ImageData(new Uint8ClampedArray(rgba.buffer), w, h), 0, 0);
   if (target !== canvas) {
     const c = canvas.getContext('2d');
     c.imageSmoothingEnabled = true;
