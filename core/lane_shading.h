@@ -139,7 +139,8 @@ struct LaneShading {
     void row(float* __restrict a, float* const* c, const float* __restrict gx, const float* __restrict gy,
              const float* __restrict gz) const
     {
-        bool any = false;
+        int any = 0;  // a vector reduction: as a bool, 16 scalar compares (a tenth of the row)
+#pragma omp simd reduction(| : any)
         for (int l = 0; l < kShadingLanes; ++l) any |= a[l] != 0.0f;
         if (!any) return;  // nothing to correct (0 stays 0) or shade
         alignas(64) float base[kShadingLanes], power[kShadingLanes];
