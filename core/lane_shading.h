@@ -72,6 +72,25 @@ public:
             for (int l = 0; l < kShadingLanes; ++l) out[l] = std::sqrt(x[l]);
             return;
         case Kind::Whole: {
+#if defined(IBATM_LIBMVEC) && defined(__AVX512F__)
+            // In registers: through the arrays below, each squaring went through memory
+            // (cosine^20 took two fifths of a shaded row). The same multiplications.
+            __m512 b = _mm512_loadu_ps(x), p = _mm512_set1_ps(1.0f);
+            for (int n = mWhole; n > 0; n >>= 1) {
+                if (n & 1) p = _mm512_mul_ps(p, b);
+                if (n > 1) b = _mm512_mul_ps(b, b);
+            }
+            _mm512_storeu_ps(out, p);
+#elif defined(IBATM_LIBMVEC) && defined(__AVX2__)
+            __m256 b0 = _mm256_loadu_ps(x), b1 = _mm256_loadu_ps(x + 8);
+            __m256 p0 = _mm256_set1_ps(1.0f), p1 = p0;
+            for (int n = mWhole; n > 0; n >>= 1) {
+                if (n & 1) p0 = _mm256_mul_ps(p0, b0), p1 = _mm256_mul_ps(p1, b1);
+                if (n > 1) b0 = _mm256_mul_ps(b0, b0), b1 = _mm256_mul_ps(b1, b1);
+            }
+            _mm256_storeu_ps(out, p0);
+            _mm256_storeu_ps(out + 8, p1);
+#else
             alignas(64) float b[kShadingLanes];
 #pragma omp simd
             for (int l = 0; l < kShadingLanes; ++l) out[l] = 1.0f, b[l] = x[l];
@@ -83,6 +102,7 @@ public:
                     if (more) b[l] *= b[l];
                 }
             }
+#endif
             return;
         }
         case Kind::General: powLanes(x, mY, out); return;
