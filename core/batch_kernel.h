@@ -86,16 +86,7 @@ public:
     int64_t renderPacket(const RaySamples* rays, int n, const size_t* pixel, float* const* images)
     {
         Walker& w = mWalk;
-        for (int r = 0; r < n; ++r) {
-            w.mRays[r] = &rays[r];
-            w.mRayState[r] = typename Walker::RayState{};
-            auto& st = w.mRayState[r];
-            st.walk = typename Walker::Walk(rays[r]);
-            st.end = rays[r].count;
-            if (w.mClipToOpaque) w.mCells->clip(rays[r], SkipCells::Keep::Opaque, st.next, st.end);
-            for (size_t m = 0; m < w.mMeasures.size(); ++m) w.state(m, r) = MeasureState{};
-            if (w.mSkipEmptyEnds) w.skipLeadingEmpty(r);
-        }
+        for (int r = 0; r < n; ++r) w.startRay(rays[r], r);
         std::fill(mC.begin(), mC.end(), 0.0f);
         std::fill(mAlpha.begin(), mAlpha.end(), 0.0f);
         const uint32_t all = n >= 32 ? ~0u : (1u << n) - 1;
@@ -103,32 +94,20 @@ public:
         mAllRays = all;
         int64_t evaluated = 0;
         for (;;) {
-            int lanes[kPacket], nl = 0, span = 0;
-            int64_t firsts[kPacket];
-            int counts[kPacket];
+            typename Walker::PacketSegments seg;
             for (int r = 0; r < n; ++r) {
                 auto& st = w.mRayState[r];
                 if (st.done) continue;
                 // The walk crosses a span needing α_dst = 0 only where every member's is.
                 if (w.mWalk || w.mSkipEmptyEnds) st.alpha = anyAlpha(r) ? 1.0f : 0.0f;
-                if (w.mSkipEmptyEnds && st.next >= st.emptyFrom && st.next < st.end) w.skipTrailingEmpty(r);
-                if (w.mWalk) w.skipEmpty(r);
-                if (st.next >= st.end) continue;
-                firsts[nl] = st.next;
-                counts[nl] = int(std::min<int64_t>(Segment::kCapacity, st.end - st.next));
-                span = std::max(span, counts[nl]);
-                lanes[nl++] = r;
+                w.skipAhead(r);
+                seg.add(r, st);
             }
-            if (nl == 0) break;
-            w.samplePacket(lanes, firsts, nl, span);
-            if (w.mInputs & kNeedGradient) w.gradientMagnitudes(span * kPacket);
-            for (int l = 0; l < nl; ++l) {
-                evaluated += counts[l];
-                w.mRayState[lanes[l]].next += counts[l];
-            }
-            computeDeltas(lanes, firsts, counts, nl, span);
-            compositeMembers(lanes, counts, nl, span);
-            terminate(lanes, nl);
+            if (seg.nl == 0) break;
+            evaluated += w.sampleSegments(seg);
+            computeDeltas(seg.lanes, seg.firsts, seg.counts, seg.nl, seg.span);
+            compositeMembers(seg.lanes, seg.counts, seg.nl, seg.span);
+            terminate(seg.lanes, seg.nl);
         }
         for (int r = 0; r < n; ++r) finish(r, pixel[r], images);
         return evaluated;
@@ -165,28 +144,8 @@ private:
         const size_t nm = w.mMeasures.size();
         for (size_t m = 0; m < nm; ++m) std::fill(delta(m), delta(m) + cells, 0.0f);
         if (nm > 0 && w.mLaneMeasures) {
-            alignas(64) int64_t first[kPacket] = {};
-            alignas(64) int count[kPacket] = {};
-            alignas(64) float stepOverL[kPacket] = {};
-            for (int l = 0; l < nl; ++l) {
-                first[l] = firsts[l], count[l] = counts[l];
-                stepOverL[l] = w.stepOverL(lanes[l]);
-            }
-            LaneSegments seg;
-            seg.stepOverL = stepOverL;
-            seg.lanes = nl, seg.span = span;
-            seg.s = w.mBlockS;
-            seg.g = (w.mInputs & kNeedGradient) ? w.mBlockG : nullptr;
-            seg.first = first, seg.count = count;
-            if (w.mInputs & kNeedPosition) {
-                w.lanePositions(span);
-                seg.x = w.mBlockX, seg.y = w.mBlockY, seg.z = w.mBlockZ;
-            }
-            MeasureState* st[kPacket];
-            for (size_t m = 0; m < nm; ++m) {
-                for (int l = 0; l < nl; ++l) st[l] = &w.state(m, lanes[l]);
-                w.mMeasures[m]->accumulateLanes(seg, 1.0f, st, delta(m));
-            }
+            w.accumulateLanes(
+                lanes, firsts, counts, nl, span, [](size_t) { return 1.0f; }, [&](size_t m) { return delta(m); });
         } else if (nm > 0) {
             for (int l = 0; l < nl; ++l) {
                 const int r = lanes[l];
@@ -209,7 +168,7 @@ private:
         alignas(64) float runMax[kPacket], mipS[kPacket];
         alignas(64) int32_t count[kPacket], start[kPacket];
         for (int l = 0; l < kPacket; ++l) {
-            const auto& st = w.mRayState[lanes[l < nl ? l : 0]];
+            const auto& st = w.laneState(lanes, nl, l);
             runMax[l] = st.runMax, mipS[l] = st.mipS;
             count[l] = l < nl ? counts[l] : 0;
             start[l] = l < nl && firsts[l] == 0 ? 0 : -1;

@@ -95,57 +95,28 @@ public:
     /// evaluated. Each ray's result is the same whatever rays share its packet.
     int64_t renderPacket(const RaySamples* rays, int n, float* const* out)
     {
-        for (int r = 0; r < n; ++r) {
-            mRays[r] = &rays[r];
-            mRayState[r] = RayState{};
-            mRayState[r].walk = Walk(rays[r]);
-            if (mSettings.compositing.mode == Mode::Minip) mRayState[r].best = 2.0f;  // above any s
-            RayState& st = mRayState[r];
-            st.end = rays[r].count;
-            // dvr changes nothing over transparent samples, mip and minip only fold in a
-            // 0 over samples that are all 0: start and end in the box of the cells that matter.
-            if (mClipToOpaque) mCells->clip(rays[r], SkipCells::Keep::Opaque, st.next, st.end);
-            if (mClipToNonZero) {
-                mCells->clip(rays[r], SkipCells::Keep::NonZero, st.next, st.end);
-                if (st.next > 0 || st.end < rays[r].count)
-                    st.best = mSettings.compositing.mode == Mode::Mip ? std::max(st.best, 0.0f) : std::min(st.best, 0.0f);
-            }
-            for (size_t m = 0; m < mMeasures.size(); ++m) state(m, r) = MeasureState{};
-            if (mSkipEmptyEnds) skipLeadingEmpty(r);
-        }
+        for (int r = 0; r < n; ++r) startRay(rays[r], r);
         int64_t evaluated = 0;
         for (;;) {
             // Each ray resumes at its own next sample, after whatever it could skip.
-            int lanes[kPacket], nl = 0, span = 0;
-            int64_t firsts[kPacket];
-            int counts[kPacket];
+            PacketSegments seg;
             for (int r = 0; r < n; ++r) {
-                RayState& st = mRayState[r];
-                if (!st.done && mSkipEmptyEnds && st.next >= st.emptyFrom && st.next < st.end) skipTrailingEmpty(r);
-                if (!st.done && mWalk) skipEmpty(r);
-                if (st.done || st.next >= st.end) continue;
-                firsts[nl] = st.next;
-                counts[nl] = int(std::min<int64_t>(Segment::kCapacity, st.end - st.next));
-                span = std::max(span, counts[nl]);
-                lanes[nl++] = r;
+                if (mRayState[r].done) continue;
+                skipAhead(r);
+                seg.add(r, mRayState[r]);
             }
-            if (nl == 0) break;
-            samplePacket(lanes, firsts, nl, span);
-            if (mInputs & kNeedGradient) gradientMagnitudes(span * kPacket);
-            for (int l = 0; l < nl; ++l) {
-                evaluated += counts[l];
-                mRayState[lanes[l]].next += counts[l];
-            }
+            if (seg.nl == 0) break;
+            evaluated += sampleSegments(seg);
             if (mComposites) {
-                compositePacket(lanes, firsts, counts, nl, span);
+                compositePacket(seg.lanes, seg.firsts, seg.counts, seg.nl, seg.span);
             } else if (const Mode mode = mSettings.compositing.mode; mode == Mode::Mip || mode == Mode::Minip) {
-                projectLanes(mBlockS, lanes, counts, nl, span, mode == Mode::Mip);
+                projectLanes(mBlockS, seg.lanes, seg.counts, seg.nl, seg.span, mode == Mode::Mip);
             } else if (mode == Mode::Mgmp) {
-                projectLanes(mBlockG, lanes, counts, nl, span, true);
+                projectLanes(mBlockG, seg.lanes, seg.counts, seg.nl, seg.span, true);
             } else {
-                for (int l = 0; l < nl; ++l) {
-                    loadSegment(lanes[l], l, firsts[l], counts[l]);
-                    project(mRayState[lanes[l]], counts[l]);
+                for (int l = 0; l < seg.nl; ++l) {
+                    loadSegment(seg.lanes[l], l, seg.firsts[l], seg.counts[l]);
+                    project(mRayState[seg.lanes[l]], seg.counts[l]);
                 }
             }
         }
@@ -196,7 +167,47 @@ private:
         Walk walk;
     };
 
+    /// The rays of one step of the packet loop that have samples left: ray lanes[l]'s next
+    /// segment is [firsts[l], firsts[l] + counts[l]), span the longest.
+    struct PacketSegments {
+        int lanes[kPacket], nl = 0, span = 0;
+        int64_t firsts[kPacket];
+        int counts[kPacket];
+        /// Adds ray r's next segment, if it has samples left.
+        void add(int r, const RayState& st)
+        {
+            if (st.next >= st.end) return;
+            firsts[nl] = st.next;
+            counts[nl] = int(std::min<int64_t>(Segment::kCapacity, st.end - st.next));
+            span = std::max(span, counts[nl]);
+            lanes[nl++] = r;
+        }
+    };
+
+    /// Sets up ray r of the packet: its state, and the samples it can start and end at.
+    void startRay(const RaySamples& ray, int r)
+    {
+        mRays[r] = &ray;
+        mRayState[r] = RayState{};
+        mRayState[r].walk = Walk(ray);
+        if (mSettings.compositing.mode == Mode::Minip) mRayState[r].best = 2.0f;  // above any s
+        RayState& st = mRayState[r];
+        st.end = ray.count;
+        // dvr changes nothing over transparent samples, mip and minip only fold in a
+        // 0 over samples that are all 0: start and end in the box of the cells that matter.
+        if (mClipToOpaque) mCells->clip(ray, SkipCells::Keep::Opaque, st.next, st.end);
+        if (mClipToNonZero) {
+            mCells->clip(ray, SkipCells::Keep::NonZero, st.next, st.end);
+            if (st.next > 0 || st.end < ray.count)
+                st.best = mSettings.compositing.mode == Mode::Mip ? std::max(st.best, 0.0f) : std::min(st.best, 0.0f);
+        }
+        for (size_t m = 0; m < mMeasures.size(); ++m) state(m, r) = MeasureState{};
+        if (mSkipEmptyEnds) skipLeadingEmpty(r);
+    }
+
     MeasureState& state(size_t m, int r) { return mStates[m * kPacket + size_t(r)]; }
+    /// The state of the ray in lane l of lanes[0..nl); idle lanes (l ≥ nl) repeat lane 0.
+    const RayState& laneState(const int* lanes, int nl, int l) const { return mRayState[lanes[l < nl ? l : 0]]; }
     /// Δ / Δ0 of ray r: the exponent of its opacity correction.
     float exponentOf(int r) const { return float(mRays[r]->stepWorld / mMinSpacing); }
     /// Δ / L of ray r: the depth measure's increment per sample.
@@ -204,6 +215,7 @@ private:
 
     // Empty-space skipping (MODEL.md §8) and the bounds for early termination:
     // render_kernel_skipping.h.
+    void skipAhead(int r);
     void skipEmpty(int r);
     void skipLeadingEmpty(int r);
     void skipTrailingEmpty(int r);
@@ -214,6 +226,7 @@ private:
     bool saturated(int r);
 
     // Sampling the packet's segments into the block: render_kernel_sampling.h.
+    int64_t sampleSegments(const PacketSegments& seg);
     void samplePacket(const int* lanes, const int64_t* firsts, int nl, int span);
     void lanePositions(int span);
     void gradientMagnitudes(int cells);
@@ -229,6 +242,9 @@ private:
     template <bool Modulate>
     void compositeWith(const int* lanes, const int* counts, int nl, int span, bool fused);
     void modulateLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl, int span);
+    template <class Weight, class Sum>
+    void accumulateLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl, int span, Weight weight,
+                         Sum sum);
     bool corrects(const int* lanes, int nl) const;
     GreyRamp greyRamp() const;
     static GreyRamp greyRamp(const TransferFunction& tf);

@@ -104,6 +104,26 @@ template <class Sampler>
 inline void RayKernel<Sampler>::modulateLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl,
                                                int span)
 {
+    const int cells = span * kPacket;
+    std::fill(mSumBlock, mSumBlock + cells, 0.0f);
+    accumulateLanes(
+        lanes, firsts, counts, nl, span, [&](size_t m) { return mWeights[m]; }, [&](size_t) { return mSumBlock; });
+#pragma omp simd
+    for (int b = 0; b < cells; ++b) {
+        float sum = mSumBlock[b];
+        sum = sum < 0.0f ? 0.0f : sum;
+        sum = 1.0f < sum ? 1.0f : sum;
+        mBlockBeta[b] = 1.0f - sum;  // eq. 10, as std::min(std::max(sum, 0), 1)
+    }
+}
+
+/// Every measure's lane path over the packet's segments, in canonical order: measure m
+/// adds weight(m)·δ into the block sum(m) (the batch kernel: w = 1, a block per measure).
+template <class Sampler>
+template <class Weight, class Sum>
+inline void RayKernel<Sampler>::accumulateLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl,
+                                                 int span, Weight weight, Sum sum)
+{
     alignas(64) int64_t first[kPacket] = {};
     alignas(64) int count[kPacket] = {};
     alignas(64) float stepOverL[kPacket] = {};
@@ -121,19 +141,10 @@ inline void RayKernel<Sampler>::modulateLanes(const int* lanes, const int64_t* f
         lanePositions(span);
         seg.x = mBlockX, seg.y = mBlockY, seg.z = mBlockZ;
     }
-    const int cells = span * kPacket;
-    std::fill(mSumBlock, mSumBlock + cells, 0.0f);
     MeasureState* st[kPacket];
     for (size_t m = 0; m < mMeasures.size(); ++m) {
         for (int l = 0; l < nl; ++l) st[l] = &state(m, lanes[l]);
-        mMeasures[m]->accumulateLanes(seg, mWeights[m], st, mSumBlock);
-    }
-#pragma omp simd
-    for (int b = 0; b < cells; ++b) {
-        float sum = mSumBlock[b];
-        sum = sum < 0.0f ? 0.0f : sum;
-        sum = 1.0f < sum ? 1.0f : sum;
-        mBlockBeta[b] = 1.0f - sum;  // eq. 10, as std::min(std::max(sum, 0), 1)
+        mMeasures[m]->accumulateLanes(seg, weight(m), st, sum(m));
     }
 }
 
@@ -210,7 +221,7 @@ inline void RayKernel<Sampler>::compositeLanes(const int* lanes, const int* coun
     alignas(64) float c[3][kPacket], alpha[kPacket];
     alignas(64) int count[kPacket];
     for (int l = 0; l < kPacket; ++l) {
-        const RayState& st = mRayState[lanes[l < nl ? l : 0]];
+        const RayState& st = laneState(lanes, nl, l);
         for (int k = 0; k < C; ++k) c[k][l] = st.c[k];
         alpha[l] = st.alpha;
         count[l] = l < nl ? counts[l] : 0;

@@ -77,7 +77,7 @@ inline void RayKernel<Sampler>::compositeMidaLanes(const int* lanes, const int64
     alignas(64) float c[3][kPacket], alpha[kPacket], runMax[kPacket], mipS[kPacket];
     alignas(64) int32_t count[kPacket], start[kPacket];
     for (int l = 0; l < kPacket; ++l) {
-        const RayState& st = mRayState[lanes[l < nl ? l : 0]];
+        const RayState& st = laneState(lanes, nl, l);
         for (int k = 0; k < 3; ++k) c[k][l] = st.c[k];
         alpha[l] = st.alpha, runMax[l] = st.runMax, mipS[l] = st.mipS;
         count[l] = l < nl ? counts[l] : 0;

@@ -27,7 +27,7 @@ inline void RayKernel<Sampler>::projectLanes(const float* block, const int* lane
     alignas(64) int count[kPacket];
     const bool g = block == mBlockG;
     for (int l = 0; l < kPacket; ++l) {
-        const RayState& st = mRayState[lanes[l < nl ? l : 0]];
+        const RayState& st = laneState(lanes, nl, l);
         best[l] = g ? st.gMax : st.best;
         count[l] = l < nl ? counts[l] : 0;
     }

@@ -10,6 +10,21 @@
 
 namespace ibatm {
 
+/// The segments into the block (with g where the render reads it), each ray moved past
+/// its own; returns the samples taken.
+template <class Sampler>
+inline int64_t RayKernel<Sampler>::sampleSegments(const PacketSegments& seg)
+{
+    samplePacket(seg.lanes, seg.firsts, seg.nl, seg.span);
+    if (mInputs & kNeedGradient) gradientMagnitudes(seg.span * kPacket);
+    int64_t samples = 0;
+    for (int l = 0; l < seg.nl; ++l) {
+        samples += seg.counts[l];
+        mRayState[seg.lanes[l]].next += seg.counts[l];
+    }
+    return samples;
+}
+
 /// The segments [firsts[l], firsts[l] + span) of the rays in lanes[0..nl), into mBlock*.
 template <class Sampler>
 inline void RayKernel<Sampler>::samplePacket(const int* lanes, const int64_t* firsts, int nl, int span)

@@ -11,6 +11,15 @@
 
 namespace ibatm {
 
+/// Skips what ray r can from its next sample on: its empty end, else the walk's cells.
+template <class Sampler>
+inline void RayKernel<Sampler>::skipAhead(int r)
+{
+    const RayState& st = mRayState[r];
+    if (mSkipEmptyEnds && st.next >= st.emptyFrom && st.next < st.end) skipTrailingEmpty(r);
+    if (mWalk) skipEmpty(r);
+}
+
 /// Skips, from the ray's next sample on, every macro cell whose samples the mode and
 /// each active measure can cross in closed form.
 template <class Sampler>
