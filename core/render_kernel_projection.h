@@ -71,6 +71,7 @@ inline void RayKernel<Sampler>::project(RayState& st, int n)
     }
 }
 
+/// Ray r's pixel (RGBA) from what its mode carried to the end of the ray.
 template <class Sampler>
 inline void RayKernel<Sampler>::finish(int r, float out[4]) const
 {
