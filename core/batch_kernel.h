@@ -144,8 +144,13 @@ private:
         const size_t nm = w.mMeasures.size();
         for (size_t m = 0; m < nm; ++m) std::fill(delta(m), delta(m) + cells, 0.0f);
         if (nm > 0 && w.mLaneMeasures) {
-            w.accumulateLanes(
-                lanes, firsts, counts, nl, span, [](size_t) { return 1.0f; }, [&](size_t m) { return delta(m); });
+            typename Walker::LaneArrays arrays;
+            const LaneSegments seg = w.laneSegments(lanes, firsts, counts, nl, span, arrays);
+            MeasureState* st[kPacket];
+            for (size_t m = 0; m < nm; ++m) {
+                for (int l = 0; l < nl; ++l) st[l] = &w.state(m, lanes[l]);
+                w.mMeasures[m]->accumulateLanes(seg, 1.0f, st, delta(m));
+            }
         } else if (nm > 0) {
             for (int l = 0; l < nl; ++l) {
                 const int r = lanes[l];

@@ -242,9 +242,14 @@ private:
     template <bool Modulate>
     void compositeWith(const int* lanes, const int* counts, int nl, int span, bool fused);
     void modulateLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl, int span);
-    template <class Weight, class Sum>
-    void accumulateLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl, int span, Weight weight,
-                         Sum sum);
+    /// The per-lane arrays that laneSegments' LaneSegments points to.
+    struct LaneArrays {
+        alignas(64) int64_t first[kPacket] = {};
+        alignas(64) int count[kPacket] = {};
+        alignas(64) float stepOverL[kPacket] = {};
+    };
+    LaneSegments laneSegments(const int* lanes, const int64_t* firsts, const int* counts, int nl, int span,
+                              LaneArrays& arrays);
     bool corrects(const int* lanes, int nl) const;
     GreyRamp greyRamp() const;
     static GreyRamp greyRamp(const TransferFunction& tf);

@@ -104,10 +104,15 @@ template <class Sampler>
 inline void RayKernel<Sampler>::modulateLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl,
                                                int span)
 {
+    LaneArrays arrays;
+    const LaneSegments seg = laneSegments(lanes, firsts, counts, nl, span, arrays);
     const int cells = span * kPacket;
     std::fill(mSumBlock, mSumBlock + cells, 0.0f);
-    accumulateLanes(
-        lanes, firsts, counts, nl, span, [&](size_t m) { return mWeights[m]; }, [&](size_t) { return mSumBlock; });
+    MeasureState* st[kPacket];
+    for (size_t m = 0; m < mMeasures.size(); ++m) {
+        for (int l = 0; l < nl; ++l) st[l] = &state(m, lanes[l]);
+        mMeasures[m]->accumulateLanes(seg, mWeights[m], st, mSumBlock);
+    }
 #pragma omp simd
     for (int b = 0; b < cells; ++b) {
         float sum = mSumBlock[b];
@@ -117,35 +122,27 @@ inline void RayKernel<Sampler>::modulateLanes(const int* lanes, const int64_t* f
     }
 }
 
-/// Every measure's lane path over the packet's segments, in canonical order: measure m
-/// adds weight(m)·δ into the block sum(m) (the batch kernel: w = 1, a block per measure).
+/// The packet's segments as the measures' lane paths take them, over per-lane arrays
+/// that `arrays` holds (positions computed where a measure reads them).
 template <class Sampler>
-template <class Weight, class Sum>
-inline void RayKernel<Sampler>::accumulateLanes(const int* lanes, const int64_t* firsts, const int* counts, int nl,
-                                                 int span, Weight weight, Sum sum)
+inline LaneSegments RayKernel<Sampler>::laneSegments(const int* lanes, const int64_t* firsts, const int* counts, int nl,
+                                                     int span, LaneArrays& arrays)
 {
-    alignas(64) int64_t first[kPacket] = {};
-    alignas(64) int count[kPacket] = {};
-    alignas(64) float stepOverL[kPacket] = {};
     for (int l = 0; l < nl; ++l) {
-        first[l] = firsts[l], count[l] = counts[l];
-        stepOverL[l] = this->stepOverL(lanes[l]);
+        arrays.first[l] = firsts[l], arrays.count[l] = counts[l];
+        arrays.stepOverL[l] = stepOverL(lanes[l]);
     }
     LaneSegments seg;
-    seg.stepOverL = stepOverL;
+    seg.stepOverL = arrays.stepOverL;
     seg.lanes = nl, seg.span = span;
     seg.s = mBlockS;
     seg.g = (mInputs & kNeedGradient) ? mBlockG : nullptr;
-    seg.first = first, seg.count = count;
+    seg.first = arrays.first, seg.count = arrays.count;
     if (mInputs & kNeedPosition) {
         lanePositions(span);
         seg.x = mBlockX, seg.y = mBlockY, seg.z = mBlockZ;
     }
-    MeasureState* st[kPacket];
-    for (size_t m = 0; m < mMeasures.size(); ++m) {
-        for (int l = 0; l < nl; ++l) st[l] = &state(m, lanes[l]);
-        mMeasures[m]->accumulateLanes(seg, weight(m), st, sum(m));
-    }
+    return seg;
 }
 
 /// Whether any lane's step differs from Δ0, so opacities need correcting (SPEC §3).
