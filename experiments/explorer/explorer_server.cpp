@@ -157,6 +157,9 @@ void ExplorerServer::routes()
         const int yes = 1;
         ::setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
     });
+    // No Nagle: a frame's last partial segment otherwise waits for the browser's delayed
+    // ACK of the one before (~40 ms on loopback; a 64² preview's body came that late).
+    http.set_tcp_nodelay(true);
     http.set_payload_max_length(mOptions.maxBody);
     http.set_read_timeout(5, 0);
     http.set_write_timeout(5, 0);

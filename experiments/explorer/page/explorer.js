@@ -188,15 +188,15 @@ function requestFrame(seq, preview) {
       parts.headersMs = performance.now() - inputTime[seq];
       if (res.status === 204) return;  // superseded by a newer request
       if (!res.ok) { if (seq === ibatm.seq) showError((await res.json()).error); return; }
-      // The full frame is asked for as soon as the preview's render is done (its answer
-      // has begun), not after the preview is read and drawn: the server renders one
-      // frame at a time, so the full frame's request supersedes nothing of this input.
-      if (preview > 1 && seq === ibatm.seq) requestFrame(seq, 1);
       const w = Number(res.headers.get('X-Ibatm-Width')), h = Number(res.headers.get('X-Ibatm-Height'));
       const stats = {renderMs: Number(res.headers.get('X-Ibatm-Render-Ms')),
         samples: Number(res.headers.get('X-Ibatm-Samples')), nominal: Number(res.headers.get('X-Ibatm-Samples-Nominal'))};
       const bytes = new Uint8Array(await res.arrayBuffer());
       parts.bodyMs = performance.now() - inputTime[seq];
+      // The full frame is asked for once the preview's pixels are here, before they are
+      // drawn: asked for as the answer began, its render took both cores while the
+      // browser still read the preview (a 64² body then took ~40 ms to arrive).
+      if (preview > 1 && seq === ibatm.seq) requestFrame(seq, 1);
       if (preview > 1) adaptPreview(stats.renderMs);
       // Drawn only for the newest input, and a preview never over its own full frame.
       if (seq !== ibatm.seq || (preview > 1 && fullDrawn === seq)) return;
