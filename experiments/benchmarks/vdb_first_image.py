@@ -49,7 +49,7 @@ def main():
     ap.add_argument("--out", default="results/bench")
     ap.add_argument("--repeat", type=int, default=3)
     a = ap.parse_args()
-    src = os.path.join(a.data_root, "smoke_arnold_usd_test0030.vdb")
+    src = os.path.abspath(os.path.join(a.data_root, "smoke_arnold_usd_test0030.vdb"))  # the configs live elsewhere
     if not os.path.exists(src):
         sys.exit(f"no {src}: give --data-root")
     exe = os.path.abspath(a.ibatm)
