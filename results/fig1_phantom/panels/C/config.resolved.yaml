@@ -1,4 +1,4 @@
-# C of panels, config hash fnv1a64:4afcdbb82da699e0
+# C of panels, config hash fnv1a64:571117ec5c6d84c6
 volume:
   generator: head_phantom
   window: [0.25, 1]
@@ -7,6 +7,7 @@ volume:
   noise: 0
   noise_seed: 1
   output: intensity
+  gradients: auto
   spacing: [1, 1, 1]
   origin: [0, 0, 0]
 camera:
@@ -35,9 +36,9 @@ transfer_function:
     gradient: [0, 1]
 shading:
   enabled: true
-  ambient: 0
-  diffuse: 0
-  specular: 0
+  ambient: 0.29999999999999999
+  diffuse: 0.69999999999999996
+  specular: 0.20000000000000001
   shininess: 20
 compositing:
   mode: ibatm

@@ -1,4 +1,4 @@
-# reference+C of panels, config hash fnv1a64:c1ebb830a7daaacb
+# reference+C of panels, config hash fnv1a64:5ae0bd78a062bc59
 volume:
   generator: head_phantom
   window: [0, 1]
@@ -9,6 +9,7 @@ volume:
   output: mask
   structures:
     - sinus
+  gradients: auto
   spacing: [1, 1, 1]
   origin: [0, 0, 0]
 camera:
@@ -37,9 +38,9 @@ transfer_function:
     gradient: [0, 1]
 shading:
   enabled: true
-  ambient: 0
-  diffuse: 0
-  specular: 0
+  ambient: 0.29999999999999999
+  diffuse: 0.69999999999999996
+  specular: 0.20000000000000001
   shininess: 20
 compositing:
   mode: mip
