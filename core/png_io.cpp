@@ -1,6 +1,7 @@
 #include "core/png_io.h"
 
 #include "core/errors.h"
+#include "core/tonemap.h"
 
 #include <png.h>
 
@@ -40,12 +41,6 @@ void appendBytes(png_structp png, png_bytep data, png_size_t n)
 }
 
 void flushNothing(png_structp) {}
-
-std::uint8_t toByte(float v)
-{
-    if (std::isnan(v)) return 0;
-    return static_cast<std::uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f));
-}
 
 /// libpng's structures, destroyed on every path (longjmp only unwinds libpng's frames
 /// up to the setjmp in writePngRows / readPngRows, never these owners' frames).
@@ -136,7 +131,7 @@ std::vector<unsigned char> encodePng(const Image& img, const std::string& path)
     if (img.channels < 1 || img.channels > 4)
         throw IoError(path, "PNG holds 1 to 4 channels, image has " + std::to_string(img.channels));
     std::vector<std::uint8_t> bytes(img.pixels.size());
-    std::transform(img.pixels.begin(), img.pixels.end(), bytes.begin(), toByte);
+    std::transform(img.pixels.begin(), img.pixels.end(), bytes.begin(), displayByte);
     std::vector<unsigned char> out;
     out.reserve(bytes.size() / 2 + 1024);
 

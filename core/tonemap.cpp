@@ -22,11 +22,7 @@ Image toneMap(const Image& hdr, double brightness, double contrast, double gamma
     }
     Image out = toRgb(hdr);
     const double invGamma = 1.0 / gamma;
-    for (float& v : out.pixels) {
-        const double c = std::isfinite(v) ? static_cast<double>(v) : 0.0;
-        const double y = std::clamp(contrast * (brightness * c - 0.5) + 0.5, 0.0, 1.0);
-        v = static_cast<float>(std::pow(y, invGamma));
-    }
+    for (float& v : out.pixels) v = toneMapValue(v, brightness, contrast, invGamma);
     return out;
 }
 

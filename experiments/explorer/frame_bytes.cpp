@@ -1,29 +1,13 @@
 #include "experiments/explorer/frame_bytes.h"
 
+#include "core/tonemap.h"
+
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
-#include <algorithm>
-#include <cmath>
 #include <cstdint>
 
 namespace ibatm {
-
-namespace {
-
-/// toneMap's value: y = clamp(contrast · (brightness · c − 0.5) + 0.5, 0, 1)^(1/gamma).
-/// At 1/gamma = 1 the power is y itself (pow is exact there), so it is skipped.
-float display(float v, double brightness, double contrast, double invGamma)
-{
-    const double c = std::isfinite(v) ? static_cast<double>(v) : 0.0;
-    const double y = std::clamp(contrast * (brightness * c - 0.5) + 0.5, 0.0, 1.0);
-    return static_cast<float>(invGamma == 1.0 ? y : std::pow(y, invGamma));
-}
-
-/// The PNG's byte of a display value (png_io.cpp).
-uint8_t byteOf(float v) { return static_cast<uint8_t>(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)); }
-
-}  // namespace
 
 std::string frameBytes(const Image& hdr, const ToneMapSettings& t, int channels)
 {
@@ -38,7 +22,7 @@ std::string frameBytes(const Image& hdr, const ToneMapSettings& t, int channels)
             const float* src = &hdr.pixels[p * size_t(in)];
             auto* dst = reinterpret_cast<uint8_t*>(&out[p * size_t(channels)]);
             for (int c = 0; c < 3; ++c)
-                dst[c] = byteOf(display(src[grey ? 0 : c], t.brightness, t.contrast, invGamma));
+                dst[c] = displayByte(toneMapValue(src[grey ? 0 : c], t.brightness, t.contrast, invGamma));
             if (channels == 4) dst[3] = 255;
         }
     });

@@ -1,10 +1,10 @@
 /// @file frame_bytes.h
-/// @brief A rendered frame as the bytes the page draws: toneMap() (core/tonemap.h) and
-///        the 8-bit rounding of the PNG (png_io.cpp), fused into one pass on every core.
+/// @brief A rendered frame as the bytes the page draws: toneMapValue() and displayByte()
+///        (core/tonemap.h, as toneMap() and the PNG use them), in one pass on every core.
 ///
 /// RGBA8 (alpha 255) is the layout of a canvas's ImageData, so the page puts it as it
-/// arrives, without a copy per pixel. The per-value arithmetic is toneMap's, operation for
-/// operation, so the bytes are the PNG's that `ibatm render` writes (tests/explorer).
+/// arrives, without a copy per pixel. The per-value functions are toneMap's and the PNG's,
+/// so the bytes are the PNG's that `ibatm render` writes (tests/explorer).
 /// Separately, the tone map and the conversion took ~30 ms of a 512² frame on one core.
 #pragma once
 
