@@ -9,26 +9,24 @@ namespace ibatm {
 
 namespace {
 
-std::byte* alignUp(std::byte* p, size_t a)
+size_t toBoundary(const std::byte* p, size_t a)
 {
-    const auto u = reinterpret_cast<uintptr_t>(p);
-    return reinterpret_cast<std::byte*>((u + a - 1) / a * a);
+    return (a - reinterpret_cast<uintptr_t>(p) % a) % a;
 }
 
 }  // namespace
 
 ConsumedSlabs::ConsumedSlabs(std::byte* data, size_t slabBytes, int64_t slabs)
-    : mData(data), mSlabBytes(slabBytes), mSlabs(slabs)
+    : mData(data), mOffset(toBoundary(data, kChunk)), mSlabBytes(slabBytes), mSlabs(slabs)
 {
     const size_t total = slabBytes * size_t(slabs);
-    const std::byte* first = alignUp(data, kChunk);
-    mChunks = first < data + total ? size_t(data + total - first) / kChunk : 0;
+    mChunks = mOffset < total ? (total - mOffset) / kChunk : 0;
     mReaders = std::make_unique<std::atomic<int>[]>(size_t(slabs));
     for (int64_t i = 0; i < slabs; ++i)
         mReaders[size_t(i)].store(1 + (i > 0) + (i + 1 < slabs), std::memory_order_relaxed);
-    mPending = std::make_unique<std::atomic<int64_t>[]>(std::max<size_t>(mChunks, 1));
+    mPending = std::make_unique<std::atomic<int64_t>[]>(mChunks);
     for (size_t c = 0; c < mChunks; ++c) {
-        const size_t begin = size_t(first - data) + c * kChunk, end = begin + kChunk;
+        const size_t begin = mOffset + c * kChunk, end = begin + kChunk;
         const int64_t s0 = int64_t(begin / slabBytes), s1 = int64_t((end - 1) / slabBytes);
         mPending[c].store(s1 - s0 + 1, std::memory_order_relaxed);
     }
@@ -42,15 +40,12 @@ void ConsumedSlabs::outputDone(int64_t k)
 
 void ConsumedSlabs::slabFree(int64_t i)
 {
-    if (mChunks == 0) return;
-    std::byte* const first = alignUp(mData, kChunk);
-    const size_t offset = size_t(first - mData);
     const size_t begin = size_t(i) * mSlabBytes, end = begin + mSlabBytes;
-    // The chunks this slab overlaps: those whose bytes [offset + c·kChunk, … + kChunk) meet [begin, end).
-    const size_t c0 = begin <= offset ? 0 : (begin - offset) / kChunk;
-    for (size_t c = c0; c < mChunks && offset + c * kChunk < end; ++c) {
+    // The chunks this slab overlaps: those whose bytes [mOffset + c·kChunk, … + kChunk) meet [begin, end).
+    const size_t c0 = begin <= mOffset ? 0 : (begin - mOffset) / kChunk;
+    for (size_t c = c0; c < mChunks && mOffset + c * kChunk < end; ++c) {
         if (mPending[c].fetch_sub(1, std::memory_order_acq_rel) != 1) continue;
-        ::madvise(first + c * kChunk, kChunk, MADV_DONTNEED);  // a hint: failure keeps the pages
+        ::madvise(mData + mOffset + c * kChunk, kChunk, MADV_DONTNEED);  // a hint: failure keeps the pages
         mReleased.fetch_add(kChunk, std::memory_order_relaxed);
     }
 }

@@ -34,6 +34,7 @@ private:
     void slabFree(int64_t i);
 
     std::byte* mData;
+    size_t mOffset;  // from mData to its first 2 MiB boundary, where chunk 0 starts
     size_t mSlabBytes;
     int64_t mSlabs;
     size_t mChunks;  // whole chunks inside the slabs' bytes; a tail stays until the end
