@@ -71,6 +71,7 @@ public:
         mAlpha.assign(k * kPacket, 0.0f);
         mDone.assign(k, 0);
         mRows.assign(m, 0);
+        mOpen.assign(m * kPacket, 0.0f);
         for (const BatchMember& b : members) mAnyMida |= b.mida;
         for (size_t b = 0, e; b < k; b = e) {  // runs of one classification and loop shape
             for (e = b + 1; e < k && members[e].transfer == members[b].transfer && members[e].mida == members[b].mida &&
@@ -84,6 +85,45 @@ public:
     /// Renders rays[0..n) (n ≤ kPacket) for every member: member j's pixel of ray r is
     /// images[j][pixel[r] .. + 4) (RGBA). Returns the samples evaluated by the walk.
     int64_t renderPacket(const RaySamples* rays, int n, const size_t* pixel, float* const* images)
+    {
+        return walkPacket(rays, n, [&](int r) { finish(r, pixel[r], images); });
+    }
+
+    /// The recorder's walk (weight_cache.h): one member, whose terms are every measure
+    /// of the walk. Instead of compositing, ray r's samples are cut into runs, each
+    /// starting at a sample where some δ ≠ 0, and each run is kept as {its first sample's
+    /// δ per measure, its colour (1 channel for a ramp, else 3) and α composited from 0
+    /// with β = 1}; the run before the first such sample has δ = 0. `out` becomes the
+    /// packet's runs as rows, row j holding each field of the j-th run of every ray
+    /// (kPacket lanes per field); a ray with fewer runs has zeros there, a run that
+    /// changes nothing. Returns the samples evaluated.
+    int64_t recordPacket(const RaySamples* rays, int n, std::vector<float>& out)
+    {
+        mRecording = true;
+        mOpaque = 0;
+        std::fill(mOpen.begin(), mOpen.end(), 0.0f);
+        for (auto& runs : mRayRuns) runs.clear();
+        const int channels = mTransfers.front().isRamp() ? 1 : 3;
+        const int64_t evaluated = walkPacket(rays, n, [&](int r) {
+            if (mWalk.mRays[r]->count == 0) return;
+            float c[3];
+            for (int k = 0; k < channels; ++k) c[k] = colour(0, k)[r];
+            closeRun(r, c, channels, alpha(0)[r]);
+        });
+        const size_t fields = mWalk.mMeasures.size() + size_t(channels) + 1;
+        size_t rows = 0;
+        for (int r = 0; r < n; ++r) rows = std::max(rows, mRayRuns[size_t(r)].size() / fields);
+        out.assign(rows * fields * kPacket, 0.0f);
+        for (int r = 0; r < n; ++r) {
+            const std::vector<float>& runs = mRayRuns[size_t(r)];
+            for (size_t i = 0; i < runs.size(); ++i) out[i * kPacket + size_t(r)] = runs[i];
+        }
+        return evaluated;
+    }
+
+private:
+    template <class Finish>
+    int64_t walkPacket(const RaySamples* rays, int n, Finish finishRay)
     {
         Walker& w = mWalk;
         for (int r = 0; r < n; ++r) w.startRay(rays[r], r);
@@ -106,14 +146,14 @@ public:
             if (seg.nl == 0) break;
             evaluated += w.sampleSegments(seg);
             computeDeltas(seg.lanes, seg.firsts, seg.counts, seg.nl, seg.span);
-            compositeMembers(seg.lanes, seg.counts, seg.nl, seg.span);
+            if (mRecording) recordRuns(seg.lanes, seg.counts, seg.nl, seg.span);
+            else compositeMembers(seg.lanes, seg.counts, seg.nl, seg.span);
             terminate(seg.lanes, seg.nl);
         }
-        for (int r = 0; r < n; ++r) finish(r, pixel[r], images);
+        for (int r = 0; r < n; ++r) finishRay(r);
         return evaluated;
     }
 
-private:
     struct Run {
         int begin, end;  // members [begin, end) share their terms
     };
@@ -129,6 +169,7 @@ private:
 
     bool anyAlpha(int r) const
     {
+        if ((mOpaque >> r) & 1u) return true;  // the recorder: a closed run had α > 0
         for (size_t j = 0; j < mMembers.size(); ++j)
             if (mAlpha[j * kPacket + size_t(r)] != 0.0f) return true;
         return false;
@@ -408,6 +449,87 @@ private:
         }
     }
 
+    // --- recording: runs of β = 1 (recordPacket) -----------------------------------
+    void recordRuns(const int* lanes, const int* counts, int nl, int span)
+    {
+        const bool grey = mTransfers.front().isRamp();
+        mWalk.classifyBlock(mTransfers.front(), grey, lanes, nl, span * kPacket);
+        clearIdleCells(counts, nl, span, grey);
+        if (grey) recordRunsOf<1>(lanes, nl, span);
+        else recordRunsOf<3>(lanes, nl, span);
+    }
+
+    /// The member's c and α are its open runs' (composited from 0 with β = 1): a sample
+    /// with any δ ≠ 0 closes its ray's run and opens the next one with its δ.
+    template <int C>
+    void recordRunsOf(const int* lanes, int nl, int span)
+    {
+        Walker& w = mWalk;
+        const size_t nm = w.mMeasures.size();
+        uint64_t rows = 0;
+        for (size_t m = 0; m < nm; ++m) rows |= mRows[m];
+        alignas(64) float c[C][kPacket], a[kPacket];
+        for (int l = 0; l < kPacket; ++l) {
+            const int r = lanes[l < nl ? l : 0];
+            for (int k = 0; k < C; ++k) c[k][l] = colour(0, k)[r];
+            a[l] = alpha(0)[r];
+        }
+        const float* aSrc = w.mBlockA;
+        const float* cSrc[3] = {w.mBlockC[0], w.mBlockC[C == 3 ? 1 : 0], w.mBlockC[C == 3 ? 2 : 0]};
+        for (int i = 0; i < span; ++i) {
+            const int row = i * kPacket;
+            if ((rows >> i) & 1u) {
+                alignas(64) int32_t opens[kPacket] = {};
+                for (size_t m = 0; m < nm; ++m) {
+                    const float* d = delta(m) + row;
+#pragma omp simd
+                    for (int l = 0; l < kPacket; ++l) opens[l] |= d[l] != 0.0f;
+                }
+                for (int l = 0; l < nl; ++l) {
+                    if (!opens[l]) continue;
+                    const int r = lanes[l];
+                    float cl[3];
+                    for (int k = 0; k < C; ++k) cl[k] = c[k][l], c[k][l] = 0.0f;
+                    closeRun(r, cl, C, a[l]);
+                    a[l] = 0.0f;
+                    for (size_t m = 0; m < nm; ++m) mOpen[size_t(r) * nm + m] = delta(m)[row + l];
+                }
+            }
+#pragma omp simd
+            for (int l = 0; l < kPacket; ++l) {
+                const float t = 1.0f - a[l];
+                for (int k = 0; k < C; ++k) c[k][l] = c[k][l] + t * cSrc[k][row + l];
+                a[l] = a[l] + t * aSrc[row + l];
+            }
+        }
+        for (int l = 0; l < nl; ++l) {
+            const int r = lanes[l];
+            if ((mDone[0] >> r) & 1u) continue;
+            for (int k = 0; k < C; ++k) colour(0, k)[r] = c[k][l];
+            alpha(0)[r] = a[l];
+        }
+    }
+
+    /// Appends ray r's open run {δ…, c…, α} to its events; the run before any δ ≠ 0 only
+    /// if it holds something.
+    void closeRun(int r, const float* c, int channels, float a)
+    {
+        const size_t nm = mWalk.mMeasures.size();
+        const float* open = &mOpen[size_t(r) * nm];
+        bool any = a != 0.0f;
+        for (size_t m = 0; m < nm; ++m) any |= open[m] != 0.0f;
+        for (int k = 0; k < channels; ++k) any |= c[k] != 0.0f;
+        if (!any) return;
+        std::vector<float>& out = mRayRuns[size_t(r)];
+        const size_t at = out.size();
+        out.resize(at + nm + size_t(channels) + 1);
+        float* e = out.data() + at;
+        std::copy(open, open + nm, e);
+        std::copy(c, c + channels, e + nm);
+        e[nm + size_t(channels)] = a;
+        if (a != 0.0f) mOpaque |= 1u << r;
+    }
+
     // --- early termination, per member ---------------------------------------------
     /// RayKernel::compositeLanes' rule for each member and ray of the segment; a ray's
     /// walk ends when every member has terminated it.
@@ -494,6 +616,10 @@ private:
     std::vector<uint32_t> mDone;              // per member: its terminated rays
     uint32_t mAllRays = 0;
     std::vector<int> mActive;
+    bool mRecording = false;                  // recordPacket's kernel
+    std::vector<float> mRayRuns[kPacket];       // recordPacket: each ray's closed runs
+    std::vector<float> mOpen;                 // [ray][measure]: δ that opened the ray's run
+    uint32_t mOpaque = 0;                     // rays with a closed run of α > 0
 };
 
 }  // namespace ibatm

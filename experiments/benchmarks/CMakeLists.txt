@@ -16,3 +16,8 @@ set_target_properties(ibatm_bench_batch PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PR
 add_executable(ibatm_bench_preprocess preprocess_bench.cpp)
 target_link_libraries(ibatm_bench_preprocess PRIVATE ibatm_core benchmark::benchmark ibatm_warnings)
 set_target_properties(ibatm_bench_preprocess PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# The explorer's weight moves: render, record and composite of one frame (core/weight_cache.h).
+add_executable(ibatm_bench_weight_cache weight_cache_bench.cpp)
+target_link_libraries(ibatm_bench_weight_cache PRIVATE ibatm_measures ibatm_core benchmark::benchmark ibatm_warnings)
+set_target_properties(ibatm_bench_weight_cache PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})

@@ -61,6 +61,14 @@ int intField(const json& body, const char* key, int def, int lo, int hi)
     return it->get<int>();
 }
 
+bool boolField(const json& body, const char* key)
+{
+    const auto it = body.find(key);
+    if (it == body.end()) return false;
+    if (!it->is_boolean()) throw UsageError(std::string("\"") + key + "\" must be true or false");
+    return it->get<bool>();
+}
+
 /// A request's "format": "rgb" (the default) or "rgba" (the page's: ImageData's layout).
 int channelsOf(const json& body)
 {
@@ -189,18 +197,20 @@ void ExplorerServer::routes()
         ExploreFrame frame = mSession.parse(setOf(body));
         const int preview = intField(body, "preview", 1, 1, 16);
         const int channels = channelsOf(body);
+        const bool recomposite = boolField(body, "recomposite");
         scaleDown(frame.settings.camera, preview);
         std::atomic<uint64_t> stop{0};
         frame.settings.cancel = {&stop, 0};
         const uint64_t ticket = mGate.ticket();
         mThumbGate.ticket();  // a moving view makes the thumbnails of the old one moot
         RenderResult r;
+        std::vector<std::string> recorded;
         {
             const std::lock_guard lock(mRenderLock);
             const RenderGate::Active active(mGate, stop);
             if (!mGate.current(ticket)) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
             const HangupWatch watch(req.remote_addr, req.remote_port, req.local_port, stop);
-            r = mSession.render(frame);
+            r = mSession.render(frame, recomposite, &recorded);
         }
         if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
         std::string bytes = frameBytes(r.image, frame.settings.tonemap, channels);
@@ -210,6 +220,11 @@ void ExplorerServer::routes()
         res.set_header("X-Ibatm-Render-Ms", std::to_string(s.renderMs));
         res.set_header("X-Ibatm-Samples", std::to_string(s.samplesEvaluated));
         res.set_header("X-Ibatm-Samples-Nominal", std::to_string(s.samplesNominal));
+        if (!recorded.empty()) {
+            std::string names;
+            for (const auto& n : recorded) names += (names.empty() ? "" : ",") + n;
+            res.set_header("X-Ibatm-Recomposited", names);
+        }
         res.set_content(std::move(bytes), "application/octet-stream");
     }));
 

@@ -6,8 +6,12 @@
 /// - `GET /api/info` measures, modes, base values;
 /// - `POST /api/render {set, preview, format}` → the tone-mapped frame as raw RGB8 (or
 ///   RGBA8 with alpha 255 at `format: "rgba"`, the page's), rows top first, its size and
-///   stats in X-Ibatm-* headers; `preview` (1-16) divides width and height. 204 (no
-///   content, X-Ibatm-Superseded) when a newer request superseded it;
+///   stats in X-Ibatm-* headers; `preview` (1-16) divides width and height. With
+///   `recomposite: true` an ibatm frame may come from the runs of the last one recorded
+///   (ExplorerSession::render; within 1e-6 of `ibatm render`'s): X-Ibatm-Recomposited
+///   then names the recorded measures, whose weights (and the tone map) the next such
+///   frame may change at the cost of a composite. 204 (no content, X-Ibatm-Superseded)
+///   when a newer request superseded it;
 /// - `POST /api/neighbourhood {set, step}` → each available measure's weight −/+ a step as
 ///   thumbnails, one RGB8 block after the other; their labels in X-Ibatm-Thumbs;
 /// - `POST /api/save {name, set}`, `POST /api/experiment {experiment, variant, set}`,

@@ -4,6 +4,7 @@
 #include "core/errors.h"
 #include "core/measure_plugin.h"
 #include "core/render_config.h"
+#include "core/shared_walk.h"
 #include "experiments/data_root.h"
 #include "measures/register_builtin.h"
 
@@ -41,6 +42,16 @@ void absoluteVolumePath(YAML::Node& root, const std::string& configPath, const s
     std::error_code ec;
     const fs::path absolute = fs::absolute(file, ec);
     vol["path"] = (ec ? file : absolute.lexically_normal()).string();
+}
+
+/// The same measures with the same weights (the frame asked for again, e.g. on a reload).
+bool sameWeights(const CompositingSettings& a, const CompositingSettings& b)
+{
+    if (a.measures.size() != b.measures.size()) return false;
+    const auto x = canonicalOrder(a.measures), y = canonicalOrder(b.measures);
+    for (size_t i = 0; i < x.size(); ++i)
+        if (measureKey(*x[i].measure) != measureKey(*y[i].measure) || x[i].weight != y[i].weight) return false;
+    return true;
 }
 
 /// A JSON value as the text of `--set KEY=TEXT`.
@@ -213,7 +224,32 @@ RenderSettings ExplorerSession::bound(const ExploreFrame& frame)
     return s;
 }
 
-RenderResult ExplorerSession::render(const ExploreFrame& frame) { return ibatm::render(mVolume, bound(frame)); }
+RenderResult ExplorerSession::render(const ExploreFrame& frame, bool recomposite, std::vector<std::string>* recorded)
+{
+    if (recorded) recorded->clear();
+    const RenderSettings s = bound(frame);
+    if (!recomposite || !WeightCache::recordable(s)) return ibatm::render(mVolume, s);
+    std::optional<RenderStats> walked;
+    if (!mRecorded || !mRecorded->serves(s)) {
+        const bool weightsMoved =
+            mLastFull && WeightCache::sameButWeights(*mLastFull, s) && !sameWeights(mLastFull->compositing, s.compositing);
+        mLastFull = s;
+        mLastFull->cancel = {};
+        if (!weightsMoved) return ibatm::render(mVolume, s);
+        mRecorded.reset();  // its memory first
+        mRecorded = WeightCache::record(mVolume, s, kExploreMaxRecordedBytes);
+        if (!mRecorded) return ibatm::render(mVolume, s);  // too large, or superseded (then discarded)
+        walked = mRecorded->recording();
+    }
+    RenderResult r = mRecorded->composite(s);
+    if (walked) {  // this frame's time and samples are its walk's too
+        r.stats.renderMs += walked->renderMs;
+        r.stats.samplesEvaluated = walked->samplesEvaluated;
+    }
+    if (recorded)
+        for (const auto& m : mRecorded->measures()) recorded->push_back(m.measure->info().name);
+    return r;
+}
 
 std::vector<RenderResult> ExplorerSession::renderMany(const std::vector<ExploreFrame>& frames)
 {

@@ -12,6 +12,7 @@
 
 #include "core/measure_registry.h"
 #include "core/renderer.h"
+#include "core/weight_cache.h"
 #include "experiments/bound_measures.h"
 
 #include <nlohmann/json.hpp>
@@ -19,6 +20,7 @@
 
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -28,6 +30,9 @@ namespace ibatm {
 /// nominal samples of the longest ray: 4e9 is a minute at the slowest host rates seen).
 inline constexpr long long kExploreMaxPixels = 4096LL * 4096LL;
 inline constexpr double kExploreMaxSamples = 4e9;
+/// The most memory the recorded runs of a frame may take (WeightCache); a frame with
+/// more is rendered as such. The engine CT at 512² takes about 0.1 GB.
+inline constexpr uint64_t kExploreMaxRecordedBytes = uint64_t(1) << 30;
 
 /// One request's parameters, parsed and checked.
 struct ExploreFrame {
@@ -47,7 +52,15 @@ public:
 
     /// Renders a frame with its measures bound once per session. Not thread-safe: the
     /// server renders one frame at a time.
-    RenderResult render(const ExploreFrame& frame);
+    ///
+    /// With `recomposite` (the page's full frames), an ibatm frame is composited from the
+    /// runs of the last frame recorded (WeightCache: within 1e-6 of the render, in
+    /// milliseconds) when it differs from it only in weights of the recorded measures and
+    /// in tone map. Else, when it differs from the previous such frame only in weights
+    /// (the user moves weights), it is recorded (about twice a render's time) for the
+    /// next, and composited; any other frame is rendered as such. `recorded` (unless
+    /// null) names the recorded measures of a composited frame, else it is left empty.
+    RenderResult render(const ExploreFrame& frame, bool recomposite = false, std::vector<std::string>* recorded = nullptr);
     /// The same for many frames, through renderBatch (one walk where they share it).
     std::vector<RenderResult> renderMany(const std::vector<ExploreFrame>& frames);
 
@@ -76,6 +89,8 @@ private:
     YAML::Node mBaseResolved;    ///< the base config's resolved parameters
     Volume mVolume;
     BoundMeasures mBound;
+    std::optional<WeightCache> mRecorded;  ///< the last frame recorded for recompositing
+    std::optional<RenderSettings> mLastFull;  ///< the last frame asked for with `recomposite`
     mutable std::mutex mParseLock;  ///< yaml-cpp nodes are not safe to read from many threads
 };
 

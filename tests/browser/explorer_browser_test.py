@@ -75,6 +75,14 @@ def wait_full(driver, seq=None, timeout=120):
                 timeout, "a full frame")
 
 
+def wait_exact(driver, seq=None, timeout=120):
+    """Waits until the exact frame of input `seq` (default: the newest) is on screen: its
+    full frame when rendered as such, else the exact one that follows a recomposited one."""
+    s = "window.ibatm.seq" if seq is None else str(seq)
+    return wait(driver, f"return window.ibatm.timings.find(t => t.seq === {s} && "
+                f"(t.kind === 'exact' || (t.kind === 'full' && !t.recomposited))) || null", timeout, "an exact frame")
+
+
 def frame_rgb(driver):
     """The #frame canvas's pixels as RGB8 bytes."""
     b64 = driver.execute_script("""
@@ -135,14 +143,16 @@ def check_page(ibatm, screenshot):
         for p in range(300, 700, 20):
             last = move_slider(driver, "compositing.weights.max_gradient", p)
             time.sleep(0.01)
-        wait_full(driver, last)
+        wait_exact(driver, last)
         shown = driver.execute_script("return window.ibatm.timings")[shown_before:]
         seqs = [t["seq"] for t in shown]
         assert seqs == sorted(seqs), f"a frame was shown after a newer one: {seqs}"
         kinds = [(t["seq"], t["kind"]) for t in shown]
         for i, (seq, kind) in enumerate(kinds):
             assert kind == "preview" or (seq, "preview") not in kinds[i + 1:], f"a preview after its full frame: {kinds}"
-        assert kinds[-1] == (last, "full"), kinds
+        assert kinds[-1][0] == last and kinds[-1][1] in ("full", "exact"), kinds
+        # Weight moves after the first are composited from the runs recorded, without a preview.
+        assert any(t["recomposited"] for t in shown if t["kind"] == "full"), kinds
         status, _, expected = server.render(driver.execute_script("return window.ibatm.state()"))
         assert status == 200 and frame_rgb(driver) == expected, "the last frame is not the last state's"
         weighted = frame_rgb(driver)
@@ -205,10 +215,23 @@ def check_page(ibatm, screenshot):
         shutil.rmtree(work, ignore_errors=True)
 
 
+def summary(timings, kind):
+    t = [x for x in timings if x["kind"] == kind]
+    if not t:
+        return None
+    ms, render = [x["ms"] for x in t], [x["renderMs"] for x in t]
+    return {"frames": len(t), "median_input_to_frame_ms": statistics.median(ms), "min_input_to_frame_ms": min(ms),
+            "median_render_ms": statistics.median(render), "recomposited": sum(1 for x in t if x["recomposited"])}
+
+
 def measure_latency(ibatm, config, out, moves, screenshot):
+    """Two series of `moves` slider moves to random positions, each waited for: the
+    max_gradient weight (full frames recomposited after the first move), then the
+    opacity scale (a preview, then the full frame rendered as such)."""
     work = tempfile.mkdtemp(prefix="ibatm_explorer_latency_")
     server = Explorer(ibatm, config, os.path.join(work, "saves"))
     driver = start_browser()
+    series = {}
     try:
         state = {"compositing.mode": "ibatm", "camera.width": 512, "camera.height": 512}
         info = json.loads(server.request("/api/info")[2])
@@ -219,10 +242,12 @@ def measure_latency(ibatm, config, out, moves, screenshot):
         driver.get(server.url + "#" + urlencode({k: json.dumps(v) for k, v in state.items()}))
         wait_full(driver, timeout=300)
         rng = random.Random(50)
-        for i in range(moves):
-            seq = move_slider(driver, "compositing.weights.max_gradient", rng.randrange(50, 500))
-            wait_full(driver, seq, timeout=300)
-        timings = driver.execute_script("return window.ibatm.timings")
+        for key, lo, hi in (("compositing.weights.max_gradient", 50, 500), ("transfer_function.opacity_scale", 100, 400)):
+            first = driver.execute_script("return window.ibatm.seq") + 1
+            for i in range(moves):
+                seq = move_slider(driver, key, rng.randrange(lo, hi))
+                wait_full(driver, seq, timeout=300)
+            series[key] = [t for t in driver.execute_script("return window.ibatm.timings") if t["seq"] >= first]
         errors = console_errors(driver)
         if screenshot:
             wait(driver, "return (window.ibatm.thumbnails || 0) > 0", timeout=300, what="the thumbnails")
@@ -231,24 +256,16 @@ def measure_latency(ibatm, config, out, moves, screenshot):
         driver.quit()
         server.stop()
         shutil.rmtree(work, ignore_errors=True)
-    moved = [t for t in timings if t["seq"] > 1]
-    full = [t["ms"] for t in moved if t["kind"] == "full"]
-    preview = [t["ms"] for t in moved if t["kind"] == "preview"]
-    render_full = [t["renderMs"] for t in moved if t["kind"] == "full"]
-    render_preview = [t["renderMs"] for t in moved if t["kind"] == "preview"]
-    result = {
-        "config": os.path.basename(config), "moves": moves, "size": [512, 512],
-        "weights": {"max_intensity": 1, "max_gradient": "moved"},
-        "median_input_to_full_ms": statistics.median(full), "median_input_to_preview_ms": statistics.median(preview),
-        "min_input_to_full_ms": min(full), "min_input_to_preview_ms": min(preview),
-        "median_render_full_ms": statistics.median(render_full),
-        "median_render_preview_ms": statistics.median(render_preview),
-        "console_errors": len(errors), "timings": moved,
-    }
+    result = {"config": os.path.basename(config), "moves": moves, "size": [512, 512],
+              "weights": {"max_intensity": 1, "max_gradient": 1}, "console_errors": len(errors), "series": {}}
+    for key, timings in series.items():
+        result["series"][key] = {"full": summary(timings, "full"), "preview": summary(timings, "preview"),
+                                 "timings": timings}
     os.makedirs(out, exist_ok=True)
     with open(os.path.join(out, "latency.json"), "w") as f:
         json.dump(result, f, indent=1)
-    print(json.dumps({k: v for k, v in result.items() if k != "timings"}, indent=1))
+    brief = {k: {kind: v[kind] for kind in ("full", "preview")} for k, v in result["series"].items()}
+    print(json.dumps(brief, indent=1))
 
 
 def main():

@@ -75,6 +75,33 @@ class ApiTest(unittest.TestCase):
             self.assertEqual(status, 400, bad)
             self.assertIn('"format"', json.loads(body)["error"])
 
+    def test_weight_moves_are_recomposited(self):
+        """With "recomposite", a frame that moves only weights after another is composited
+        from the runs recorded (X-Ibatm-Recomposited), within one display level of the
+        render in a few pixels; another view is rendered as such."""
+        def frame(set_, recomposite=True):
+            return self.server.request("/api/render", {"set": set_, "recomposite": recomposite})
+        view = {"camera.azimuth": 71, "compositing.weights.max_intensity": 1.0}
+        status, h, _ = frame(view)
+        self.assertEqual(status, 200)
+        self.assertNotIn("X-Ibatm-Recomposited", h)  # nothing recorded for a first view
+        for w in (0.5, 1.5, 0.0, 3.0):
+            moved = dict(view, **{"compositing.weights.max_gradient": w})
+            status, h, fast = frame(moved)
+            self.assertEqual(status, 200)
+            self.assertEqual(h.get("X-Ibatm-Recomposited"), "max_gradient,max_intensity", w)
+            _, h_exact, exact = frame(moved, recomposite=False)
+            self.assertNotIn("X-Ibatm-Recomposited", h_exact)
+            diffs = [abs(a - b) for a, b in zip(fast, exact) if a != b]
+            self.assertLessEqual(max(diffs, default=0), 1, w)
+            self.assertLess(len(diffs), len(exact) // 1000, w)
+        status, h, _ = frame(dict(view, **{"camera.azimuth": 72}))
+        self.assertNotIn("X-Ibatm-Recomposited", h)  # another view: rendered
+        for bad in ("yes", 1, None):
+            status, _, body = self.server.request("/api/render", {"set": view, "recomposite": bad})
+            self.assertEqual(status, 400, bad)
+            self.assertIn('"recomposite"', json.loads(body)["error"])
+
     def test_bad_values_get_the_render_message(self):
         cases = [("compositing.weights.max_gradient", "-1"), ("compositing.weights.max_gradiant", "1"),
                  ("compositing.mode", "ibatn"), ("camera.width", "0"), ("sampling.step", "abc"),

@@ -6,12 +6,16 @@
 // the newest input (a preview never after its own full frame), so no frame older than
 // the latest input is ever shown after it. The weight neighbourhood follows once the
 // view has rested THUMB_REST ms.
+// Full frames ask to be recomposited: while only weights move, the server composites
+// them from the runs it recorded (X-Ibatm-Recomposited names the measures recorded),
+// in milliseconds and within 1e-6 of the render, so such moves skip the preview. Such a
+// frame is followed, once the view has rested REST ms, by the exact one ('exact').
 'use strict';
 
 // A preview divides width and height by ibatm.previewDivisor, adapted (adaptPreview)
 // within [PREVIEW_MIN, PREVIEW_MAX] so that it renders in about PREVIEW_MS.
 const PREVIEW_MIN = 2, PREVIEW_MAX = 8, PREVIEW_MS = 15;
-const THUMB_REST = 300;
+const THUMB_REST = 300, REST = 300;
 const token = new URLSearchParams(location.search).get('token') || '';
 const headers = Object.assign({'Content-Type': 'application/json'}, token ? {'X-Ibatm-Token': token} : {});
 const $ = (id) => document.getElementById(id);
@@ -27,6 +31,8 @@ let frameRequests = [];  // AbortControllers of the newest input's frames in fli
 let fullDrawn = 0;       // the input whose full frame was drawn last
 let thumbRequest = null;
 let thumbTimer = 0;      // the neighbourhood waits until the view rests (THUMB_REST ms)
+let exactTimer = 0;      // so does the exact frame after a recomposited one (REST ms)
+let recorded = null;     // {base, measures} of the last recomposited full frame
 
 // --- scales: a slider position in [0, 1000] ↔ a value ----------------------------------
 const linear = (lo, hi) => ({
@@ -157,6 +163,18 @@ function initialState() {
 }
 
 // --- rendering ------------------------------------------------------------------------
+// The state but for what a recomposited frame may change: weights and tone map.
+function walkKey() {
+  return JSON.stringify(Object.entries(state).filter(([k]) =>
+    !k.startsWith('compositing.weights.') && !k.startsWith('tonemap.')).sort());
+}
+// True when the server can composite this state from its recorded runs.
+function recomposable() {
+  if (!recorded || walkKey() !== recorded.base) return false;
+  return Object.entries(state).every(([k, v]) =>
+    !k.startsWith('compositing.weights.') || !v || recorded.measures.includes(k.slice(20)));
+}
+
 function changed() {
   const seq = ++ibatm.seq;
   inputTime[seq] = performance.now();
@@ -164,7 +182,9 @@ function changed() {
   frameRequests = [];
   if (thumbRequest) thumbRequest.abort();
   clearTimeout(thumbTimer);
-  requestFrame(seq, ibatm.previewDivisor);  // first: the controls and the URL follow while it renders
+  clearTimeout(exactTimer);
+  // first: the controls and the URL follow while it renders
+  requestFrame(seq, recomposable() ? 1 : ibatm.previewDivisor);
   showControls();
   writeUrl();
 }
@@ -178,19 +198,22 @@ function adaptPreview(renderMs) {
   else if (d > PREVIEW_MIN && renderMs * Math.pow(d / (d - 1), 1.5) < 0.8 * PREVIEW_MS) ibatm.previewDivisor = d - 1;
 }
 
-function requestFrame(seq, preview) {
+function requestFrame(seq, preview, exact) {
   const ctl = new AbortController();
   frameRequests.push(ctl);
   // Where the time goes, in ms after the input: sent, answer's headers, body read, drawn.
   const parts = {sentMs: performance.now() - inputTime[seq]};
-  fetch('/api/render', {method: 'POST', headers, signal: ctl.signal, body: JSON.stringify({set: state, preview, format: 'rgba'})})
+  const body = {set: state, preview, format: 'rgba', recomposite: preview === 1 && !exact};
+  const base = walkKey();
+  fetch('/api/render', {method: 'POST', headers, signal: ctl.signal, body: JSON.stringify(body)})
     .then(async (res) => {
       parts.headersMs = performance.now() - inputTime[seq];
       if (res.status === 204) return;  // superseded by a newer request
       if (!res.ok) { if (seq === ibatm.seq) showError((await res.json()).error); return; }
       const w = Number(res.headers.get('X-Ibatm-Width')), h = Number(res.headers.get('X-Ibatm-Height'));
       const stats = {renderMs: Number(res.headers.get('X-Ibatm-Render-Ms')),
-        samples: Number(res.headers.get('X-Ibatm-Samples')), nominal: Number(res.headers.get('X-Ibatm-Samples-Nominal'))};
+        samples: Number(res.headers.get('X-Ibatm-Samples')), nominal: Number(res.headers.get('X-Ibatm-Samples-Nominal')),
+        recomposited: res.headers.get('X-Ibatm-Recomposited')};
       const bytes = new Uint8Array(await res.arrayBuffer());
       parts.bodyMs = performance.now() - inputTime[seq];
       // The full frame is asked for once the preview's pixels are here, before they are
@@ -201,23 +224,26 @@ function requestFrame(seq, preview) {
       // Drawn only for the newest input, and a preview never over its own full frame.
       if (seq !== ibatm.seq || (preview > 1 && fullDrawn === seq)) return;
       if (preview === 1) fullDrawn = seq;
+      if (preview === 1 && !exact) recorded = stats.recomposited ? {base, measures: stats.recomposited.split(',')} : null;
       draw(bytes, w, h);
       parts.drawnMs = performance.now() - inputTime[seq];
       requestAnimationFrame(() => {
         if (seq !== ibatm.seq) return;
         const ms = performance.now() - inputTime[seq];
-        ibatm.timings.push(Object.assign({seq, kind: preview > 1 ? 'preview' : 'full', ms, renderMs: stats.renderMs,
-          width: w, height: h}, parts));
+        const kind = preview > 1 ? 'preview' : exact ? 'exact' : 'full';
+        ibatm.timings.push(Object.assign({seq, kind, ms, renderMs: stats.renderMs, width: w, height: h,
+          recomposited: !!stats.recomposited}, parts));
         ibatm.frames++;
         ibatm.shown = seq;
         showStats(stats, w, h, preview);
         showError('');
         if (preview === 1) {
-          ibatm.fullFrames++;
+          if (!exact) ibatm.fullFrames++;
           ibatm.ready = true;
           // Thumbnails hold the render lock until stopped between tiles: while the view
-          // still moves, they would delay its next frame.
-          thumbTimer = setTimeout(() => { if (seq === ibatm.seq) requestNeighbourhood(seq); }, THUMB_REST);
+          // still moves, they would delay its next frame. So does the exact frame.
+          if (stats.recomposited) exactTimer = setTimeout(() => { if (seq === ibatm.seq) requestFrame(seq, 1, true); }, REST);
+          else thumbTimer = setTimeout(() => { if (seq === ibatm.seq) requestNeighbourhood(seq); }, THUMB_REST);
         }
       });
     })
@@ -243,6 +269,11 @@ function draw(rgba, w, h) {
 function showStats(s, w, h, preview) {
   const msps = s.renderMs > 0 ? s.samples / (s.renderMs * 1e3) : 0;
   const share = s.nominal > 0 ? 100 * s.samples / s.nominal : 0;
+  if (s.recomposited && !s.samples) {
+    $('stats').textContent = `${w}×${h} · recomposited in ${s.renderMs.toFixed(1)} ms from the runs recorded ` +
+      `(weights of ${s.recomposited.split(',').join(', ')})`;
+    return;
+  }
   $('stats').textContent = `${w}×${h}${preview > 1 ? ' preview' : ''} · render ${s.renderMs.toFixed(1)} ms · ` +
     `${msps.toFixed(1)} M samples/s · evaluated ${share.toFixed(1)}% of samples`;
 }
