@@ -18,6 +18,9 @@
 /// needs α_dst = 0, only while every render's α_dst is 0. Early termination is per
 /// render and ray (each render's own rule, RayKernel::compositeLanes); a ray's walk
 /// ends when every render has terminated it.
+///
+/// recordPacket walks the same way for one member but keeps, instead of compositing,
+/// each ray's runs of β = 1 (weight_cache.h).
 #pragma once
 
 #include "core/render_kernel.h"
