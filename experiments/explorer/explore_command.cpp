@@ -6,7 +6,10 @@
 #include "experiments/explorer/explorer_server.h"
 
 #include <iostream>
+#include <limits>
 #include <random>
+
+#include <malloc.h>
 
 namespace ibatm {
 
@@ -90,6 +93,11 @@ int runExploreCommand(const Args& args)
     ExploreArgs ea = parseArgs(args);
     const bool loopback = ea.server.host == "127.0.0.1" || ea.server.host == "localhost" || ea.server.host == "::1";
     if (!loopback) ea.server.token = randomToken();
+    // Every frame allocates images and recorded runs of the sizes the last one freed: keep
+    // freed memory in the process (from the heap, never trimmed), as first touching fresh
+    // pages costs more than compositing them on VMs that back memory lazily (~17 µs a page).
+    mallopt(M_MMAP_THRESHOLD, 32 << 20);
+    mallopt(M_TRIM_THRESHOLD, std::numeric_limits<int>::max());
     ExplorerSession session(ea.config, ea.dataRoot);
     ExplorerServer server(session, ea.server);
     const int port = server.bind();
