@@ -1,6 +1,8 @@
 // The explorer's weight moves (core/weight_cache.h) on a CT-like scene: the 256³
-// Shepp–Logan phantom at 512², step 0.5, shading on, ibatm with max_intensity and
-// max_gradient (as the explorer's latency run on the engine CT), on 2 threads:
+// Shepp–Logan phantom with 10 % noise (a CT's rises of the running maxima along a ray:
+// some 20 runs per ray, as the engine CT has) at 512², step 0.5, shading on, ibatm with
+// max_intensity and max_gradient (as the explorer's latency run on the engine CT), on 2
+// threads:
 //   frame/render: render() of the frame, as the explorer renders it without a cache;
 //   frame/record: WeightCache::record, the first weight move's walk;
 //   frame/composite: WeightCache::composite for another max_gradient weight, each
@@ -24,14 +26,19 @@ namespace {
 
 Volume& phantom()
 {
-    static Volume vol = [] {
-        Volume v;
-        v.dense = std::make_shared<DenseField>(std::make_shared<RawGrid>(makeSheppLogan({256, 256, 256}, 1)), std::nullopt);
-        v.computeGradients();
-        v.buildMacroGrid();
-        return v;
+    static Volume phantomVolume = [] {
+        auto grid = std::make_shared<RawGrid>(makeSheppLogan({256, 256, 256}, 1));
+        const RawGrid noise = makeNoise(grid->dims, 7);
+        float* v = reinterpret_cast<float*>(grid->data.data());
+        const float* n = reinterpret_cast<const float*>(noise.data.data());
+        for (size_t i = 0; i < grid->voxelCount(); ++i) v[i] = 0.9f * v[i] + 0.1f * n[i];
+        Volume vol;
+        vol.dense = std::make_shared<DenseField>(grid, std::nullopt);
+        vol.computeGradients();
+        vol.buildMacroGrid();
+        return vol;
     }();
-    return vol;
+    return phantomVolume;
 }
 
 RenderSettings frame(double wGradient)
@@ -77,6 +84,7 @@ void compositeBench(benchmark::State& state)
     const auto cache = WeightCache::record(vol, frame(1.0), uint64_t(4) << 30);
     const RenderSettings s = frame(0.37);
     for (auto _ : state) benchmark::DoNotOptimize(cache->composite(s).image.pixels.data());
+    // Run slots per ray: a packet's rays are padded to its longest.
     state.counters["runs_per_ray"] = double(cache->runs()) / double(std::max<int64_t>(1, cache->recording().rays));
     state.counters["MB"] = double(cache->bytes()) * 1e-6;
 }
