@@ -54,6 +54,15 @@ bool sameWeights(const CompositingSettings& a, const CompositingSettings& b)
     return true;
 }
 
+/// What each measure computes (measureKey), sorted.
+std::vector<std::string> measureKeys(const CompositingSettings& c)
+{
+    std::vector<std::string> keys;
+    for (const auto& m : c.measures) keys.push_back(measureKey(*m.measure));
+    std::sort(keys.begin(), keys.end());
+    return keys;
+}
+
 /// A JSON value as the text of `--set KEY=TEXT`.
 std::string valueText(const std::string& key, const json& v)
 {
@@ -235,10 +244,16 @@ RenderResult ExplorerSession::render(const ExploreFrame& frame, bool recomposite
             mLastFull && WeightCache::sameButWeights(*mLastFull, s) && !sameWeights(mLastFull->compositing, s.compositing);
         mLastFull = s;
         mLastFull->cancel = {};
-        if (!weightsMoved) return ibatm::render(mVolume, s);
+        // A frame whose runs did not fit is not tried again while only its weights move.
+        const bool tooLarge = mTooLarge && WeightCache::sameButWeights(*mTooLarge, s) &&
+                              measureKeys(mTooLarge->compositing) == measureKeys(s.compositing);
+        if (!weightsMoved || tooLarge) return ibatm::render(mVolume, s);
         mRecorded.reset();  // its memory first
         mRecorded = WeightCache::record(mVolume, s, kExploreMaxRecordedBytes);
-        if (!mRecorded) return ibatm::render(mVolume, s);  // too large, or superseded (then discarded)
+        if (!mRecorded) {
+            if (!s.cancel.raised()) mTooLarge = mLastFull;  // else superseded: discarded
+            return ibatm::render(mVolume, s);
+        }
         walked = mRecorded->recording();
     }
     RenderResult r = mRecorded->composite(s);

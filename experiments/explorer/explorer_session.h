@@ -57,8 +57,9 @@ public:
     /// runs of the last frame recorded (WeightCache: within 1e-6 of the render, in
     /// milliseconds) when it differs from it only in weights of the recorded measures and
     /// in tone map. Else, when it differs from the previous such frame only in weights
-    /// (the user moves weights), it is recorded (about twice a render's time) for the
-    /// next, and composited; any other frame is rendered as such. `recorded` (unless
+    /// (the user moves weights), it is recorded (1.3–1.8 renders' time) for the next,
+    /// and composited, unless its runs took more than kExploreMaxRecordedBytes the last
+    /// time; any other frame is rendered as such. `recorded` (unless
     /// null) names the recorded measures of a composited frame, else it is left empty.
     RenderResult render(const ExploreFrame& frame, bool recomposite = false, std::vector<std::string>* recorded = nullptr);
     /// The same for many frames, through renderBatch (one walk where they share it).
@@ -91,6 +92,7 @@ private:
     BoundMeasures mBound;
     std::optional<WeightCache> mRecorded;  ///< the last frame recorded for recompositing
     std::optional<RenderSettings> mLastFull;  ///< the last frame asked for with `recomposite`
+    std::optional<RenderSettings> mTooLarge;  ///< the last frame whose runs did not fit
     mutable std::mutex mParseLock;  ///< yaml-cpp nodes are not safe to read from many threads
 };
 
