@@ -52,4 +52,4 @@ target_compile_options(ibatm_plugin_api INTERFACE -fopenmp-simd -ffp-contract=of
 # The voxel passes must give the bits of SPEC §2's per-voxel formula whichever of their
 # loops the vectoriser takes, and their intrinsics never contract.
 set_source_files_properties(flip.cpp image_filter.cpp image_metrics.cpp ssim.cpp renderer.cpp batch_render.cpp shared_walk.cpp weight_cache.cpp
-  voxel_passes.cpp cell_ranges.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  voxel_passes.cpp cell_ranges.cpp gradient_max.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)

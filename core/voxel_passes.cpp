@@ -108,7 +108,7 @@ void normaliseValues(const RawGrid& grid, double lo, double hi, float* out)
     });
 }
 
-double gradientMax(const RawGrid& grid, double lo, double hi)
+double gradientMaxOfEveryVoxel(const RawGrid& grid, double lo, double hi)
 {
     // max √x = √(max x): the square root is monotonic and correctly rounded, so one root
     // of the largest squared magnitude is the largest root.
@@ -122,11 +122,7 @@ double gradientMax(const RawGrid& grid, double lo, double hi)
                 const size_t nx = size_t(grid.dims[0]);
                 gradientRows<T>(grid, lo, hi, r.begin(), r.end(), scratch.local(),
                                 [&](int64_t, int64_t, const double*, const double* x, const double* y, const double* z) {
-                                    double rowMax = 0;
-#pragma omp simd reduction(max : rowMax)
-                                    for (size_t i = 0; i < nx; ++i)
-                                        rowMax = std::max(rowMax, x[i] * x[i] + y[i] * y[i] + z[i] * z[i]);
-                                    m = std::max(m, rowMax);
+                                    m = std::max(m, rowMax2(x, y, z, nx));
                                 });
                 return m;
             },

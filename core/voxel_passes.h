@@ -35,7 +35,17 @@ void normaliseValues(const RawGrid& grid, double lo, double hi, float* out);
 
 /// G of SPEC §2: the largest |∇s| over all voxel centres, ∇s from numpy.gradient(s,
 /// *spacing, edge_order=1) in double on s normalised in double.
+/// Screens the rows in float and recomputes in double only those that may hold the
+/// largest (core/gradient_max.cpp); the same bits as gradientMaxOfEveryVoxel().
 double gradientMax(const RawGrid& grid, double lo, double hi);
+
+/// gradientMax() by the float screen alone: nothing where its error bound does not hold
+/// (float64 voxels, a window float cannot hold, extreme magnitudes, too many candidates).
+std::optional<double> screenedGradientMax(const RawGrid& grid, double lo, double hi);
+
+/// gradientMax() with the double gradient of every voxel: its reference, and what it
+/// falls back to where the float screen gives no bound.
+double gradientMaxOfEveryVoxel(const RawGrid& grid, double lo, double hi);
 
 /// Records of a packed layout with these strides: up to the last voxel's, and one past it
 /// (the sampler's 8-wide loads read voxel x + 1 even where the x axis has one voxel).

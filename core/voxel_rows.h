@@ -130,6 +130,28 @@ struct RowScratch {
 };
 using RowScratchPerThread = tbb::enumerable_thread_specific<RowScratch>;
 
+/// The normalised rows one row's gradient differences: the row, and its neighbours along
+/// y and z (null where that axis has one voxel).
+struct RowNeighbours {
+    const double *c, *yPlus, *yMinus, *zPlus, *zMinus;
+};
+
+/// ∇s of one row into scratch.gx, gy, gz (sized nx): x from the row, y and z from its
+/// neighbours (central or one-sided as `yCentral`, `zCentral` say), 0 along a one-voxel axis.
+inline void rowGradient(const RowNeighbours& r, size_t nx, const Divisor* one, const Divisor* two, bool yCentral,
+                        bool zCentral, RowScratch& scratch)
+{
+    gradientX(r.c, nx, one[0], two[0], scratch.gx.data());
+    if (r.yPlus)
+        differenceRows(r.yPlus, r.yMinus, nx, yCentral ? two[1] : one[1], scratch.gy.data());
+    else
+        std::copy(scratch.zero.begin(), scratch.zero.end(), scratch.gy.begin());
+    if (r.zPlus)
+        differenceRows(r.zPlus, r.zMinus, nx, zCentral ? two[2] : one[2], scratch.gz.data());
+    else
+        std::copy(scratch.zero.begin(), scratch.zero.end(), scratch.gz.begin());
+}
+
 /// Runs the gradient of every row of slabs [k0, k1) through rowDone(j, k, s, gx, gy, gz),
 /// each a row of dims[0] doubles; the rows of a slab in order of j.
 template <class T, class RowDone>
@@ -159,23 +181,50 @@ void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1
         const double* sk = slabAt(k);
         for (int64_t j = 0; j < d[1]; ++j) {
             const double* c = sk + size_t(j) * nx;
-            gradientX(c, nx, one[0], two[0], gx.data());
-            if (d[1] > 1) {
-                const Neighbours yn = neighbours(j, d[1]);
-                differenceRows(sk + size_t(yn.plus) * nx, sk + size_t(yn.minus) * nx, nx, yn.central ? two[1] : one[1],
-                               gy.data());
-            } else {
-                std::copy(zero.begin(), zero.end(), gy.begin());
-            }
-            if (d[2] > 1) {
-                differenceRows(slabAt(zn.plus) + size_t(j) * nx, slabAt(zn.minus) + size_t(j) * nx, nx,
-                               zn.central ? two[2] : one[2], gz.data());
-            } else {
-                std::copy(zero.begin(), zero.end(), gz.begin());
-            }
+            const Neighbours yn = d[1] > 1 ? neighbours(j, d[1]) : Neighbours{};
+            RowNeighbours rows{c, nullptr, nullptr, nullptr, nullptr};
+            if (d[1] > 1) rows.yPlus = sk + size_t(yn.plus) * nx, rows.yMinus = sk + size_t(yn.minus) * nx;
+            if (d[2] > 1) rows.zPlus = slabAt(zn.plus) + size_t(j) * nx, rows.zMinus = slabAt(zn.minus) + size_t(j) * nx;
+            rowGradient(rows, nx, one, two, yn.central, zn.central, scratch);
             rowDone(j, k, c, gx.data(), gy.data(), gz.data());
         }
     }
+}
+
+/// The largest |∇s|² of a row of components (gradientMax's reduction).
+inline double rowMax2(const double* x, const double* y, const double* z, size_t n)
+{
+    double m = 0;
+#pragma omp simd reduction(max : m)
+    for (size_t i = 0; i < n; ++i) m = std::max(m, x[i] * x[i] + y[i] * y[i] + z[i] * z[i]);
+    return m;
+}
+
+/// The gradient of the one row (j, k) into scratch.gx, gy, gz, with gradientRows()'s
+/// arithmetic (the same calls on the same normalised rows: the same bits), normalising
+/// only the up to five rows it differences.
+template <class T>
+void gradientOfRow(const RawGrid& g, double lo, double hi, int64_t j, int64_t k, RowScratch& scratch)
+{
+    const auto d = g.dims;
+    const size_t nx = size_t(d[0]);
+    const Divisor one[3] = {Divisor(g.spacing[0]), Divisor(g.spacing[1]), Divisor(g.spacing[2])};
+    const Divisor two[3] = {Divisor(2.0 * g.spacing[0]), Divisor(2.0 * g.spacing[1]), Divisor(2.0 * g.spacing[2])};
+    const T* v = typedData<T>(g);
+    auto& ring = scratch.ring;
+    if (ring.size() < 5 * nx) ring.resize(5 * nx);
+    auto row = [&](int slot, int64_t jj, int64_t kk) {
+        double* out = ring.data() + size_t(slot) * nx;
+        normaliseRun(v + (size_t(kk) * size_t(d[1]) + size_t(jj)) * nx, nx, lo, hi, out);
+        return out;
+    };
+    const Neighbours yn = d[1] > 1 ? neighbours(j, d[1]) : Neighbours{};
+    const Neighbours zn = d[2] > 1 ? neighbours(k, d[2]) : Neighbours{};
+    RowNeighbours rows{row(0, j, k), nullptr, nullptr, nullptr, nullptr};
+    if (d[1] > 1) rows.yPlus = row(1, yn.plus, k), rows.yMinus = row(2, yn.minus, k);
+    if (d[2] > 1) rows.zPlus = row(3, j, zn.plus), rows.zMinus = row(4, j, zn.minus);
+    scratch.gx.resize(nx), scratch.gy.resize(nx), scratch.gz.resize(nx), scratch.zero.assign(nx, 0.0);
+    rowGradient(rows, nx, one, two, yn.central, zn.central, scratch);
 }
 
 /// Slabs per task of the gradient passes: each task normalises two slabs beyond its own.

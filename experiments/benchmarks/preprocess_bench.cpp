@@ -3,8 +3,9 @@
 //
 //   build/ibatm_bench_preprocess --benchmark_counters_tabular=true
 //
-// `pack_warm` writes the packed layout into memory touched before (what the pass itself
-// costs); `pack_fresh` into a new allocation each time, as `ibatm render` does, so it
+// `gradient_max` is G by the float screen (core/gradient_max.cpp), `gradient_max_full` by
+// the double gradient of every voxel (its reference). `pack_warm` writes the packed
+// layout into memory touched before (what the pass itself costs); `pack_fresh` into a new allocation each time, as `ibatm render` does, so it
 // includes the kernel's first touch of the pages (on VMs that back memory lazily, the
 // larger part). Counter `Mvox`: M voxels per second of wall time. Read the `_max` rows'
 // Mvox (the least disturbed repetition) and the `_min` rows' time.
@@ -46,7 +47,7 @@ const RawGrid& mlGrid(VoxelType type)
     return cache.at(type);
 }
 
-enum class Pass { Range, GradientMax, PackWarm, PackFresh, Cells };
+enum class Pass { Range, GradientMax, GradientMaxFull, PackWarm, PackFresh, Cells };
 
 void pass(benchmark::State& state, VoxelType type, Pass which)
 {
@@ -62,6 +63,7 @@ void pass(benchmark::State& state, VoxelType type, Pass which)
         switch (which) {
         case Pass::Range: benchmark::DoNotOptimize(scanValueRange(grid)); break;
         case Pass::GradientMax: benchmark::DoNotOptimize(gradientMax(grid, r.min, r.max)); break;
+        case Pass::GradientMaxFull: benchmark::DoNotOptimize(gradientMaxOfEveryVoxel(grid, r.min, r.max)); break;
         case Pass::PackWarm: packValueGradients(grid, r.min, r.max, g, strides, warm.data(), &cells); break;
         case Pass::PackFresh: {
             VoxelArray fresh(4 * records);  // uninitialised: the pass touches it first
@@ -86,6 +88,7 @@ void repeated(benchmark::internal::Benchmark* b)
 #define IBATM_PASS_BENCH(name, type)                                                         \
     BENCHMARK_CAPTURE(pass, name##_range, VoxelType::type, Pass::Range)->Apply(repeated);     \
     BENCHMARK_CAPTURE(pass, name##_gradient_max, VoxelType::type, Pass::GradientMax)->Apply(repeated); \
+    BENCHMARK_CAPTURE(pass, name##_gradient_max_full, VoxelType::type, Pass::GradientMaxFull)->Apply(repeated); \
     BENCHMARK_CAPTURE(pass, name##_pack_warm, VoxelType::type, Pass::PackWarm)->Apply(repeated);       \
     BENCHMARK_CAPTURE(pass, name##_pack_fresh, VoxelType::type, Pass::PackFresh)->Apply(repeated);     \
     BENCHMARK_CAPTURE(pass, name##_cells, VoxelType::type, Pass::Cells)->Apply(repeated);
