@@ -1,9 +1,11 @@
 /// @file cell_ranges.cpp
 /// @brief MacroGrid's fine cells from the native voxels (core/voxel_passes.h, cellRanges).
 ///
-/// Rows are reduced over each cell's x span as they come, into the cell columns of their
-/// slab; then each cell gathers the slabs of its z span. So every voxel is read once,
-/// where visiting every cell with its apron reads it about twice.
+/// Rows are reduced element-wise over each cell's y span as they come, then over each
+/// cell's x span into the cell columns of their slab; then each cell gathers the slabs of
+/// its z span. So every voxel is read once, where visiting every cell with its apron
+/// reads it about twice. (The order of the reductions does not change their bits: no NaN
+/// reaches them, and s is never −0.)
 #include "core/voxel_passes.h"
 #include "core/voxel_rows.h"
 
@@ -55,25 +57,44 @@ CellRangeRows::CellRangeRows(const std::array<int64_t, 3>& dims, int cell)
     mPerSlab.resize(size_t(mCells[0] * mCells[1] * dims[2]));
 }
 
-void CellRangeRows::addRow(int64_t j, int64_t k, const float* s, const float* g)
+void CellRangeRows::addRow(int64_t j, int64_t k, const float* s, const float* g, Bands& bands)
 {
+    const size_t nx = size_t(mDims[0]);
+    // Cells whose y spans overlap are in progress at once: at most ⌊(cell + 2)/cell⌋ + 1.
+    const int64_t slots = (mCell + 2) / mCell + 1;
+    bands.mRows.resize(3 * nx * size_t(slots));
     const int64_t cx = mCells[0];
-    const auto [y0, y1] = cellsHolding(j, mCell, mCells[1]);
     Partial* slab = mPerSlab.data() + size_t(k * cx * mCells[1]);
-    if (j == 0) {
-        const CellRange e = emptyCell();
-        std::fill(slab, slab + cx * mCells[1], Partial{e.sMin, e.sMax, e.gMax});
-    }
-    for (int64_t c = 0; c < cx; ++c) {
-        CellRange r = emptyCell();
-        const size_t a = size_t(std::max<int64_t>(0, c * mCell - 1));
-        const size_t b = size_t(std::min<int64_t>(mDims[0] - 1, (c + 1) * mCell + 1));
-        for (size_t i = a; i <= b; ++i) {
-            r.sMin = std::min(r.sMin, s[i]);
-            r.sMax = std::max(r.sMax, s[i]);
-            r.gMax = std::max(r.gMax, g[i]);
+    const auto [y0, y1] = cellsHolding(j, mCell, mCells[1]);
+    for (int64_t y = y0; y <= y1; ++y) {
+        float* lo = bands.mRows.data() + 3 * nx * size_t(y % slots);
+        float* hi = lo + nx;
+        float* gm = hi + nx;
+        if (j == std::max<int64_t>(0, y * mCell - 1)) {  // the first row of the cells' y span
+            std::copy(s, s + nx, lo);
+            std::copy(s, s + nx, hi);
+            std::copy(g, g + nx, gm);
+        } else {
+#pragma omp simd
+            for (size_t i = 0; i < nx; ++i) {
+                lo[i] = std::min(lo[i], s[i]);
+                hi[i] = std::max(hi[i], s[i]);
+                gm[i] = std::max(gm[i], g[i]);
+            }
         }
-        for (int64_t y = y0; y <= y1; ++y) merge(slab[size_t(c + cx * y)], r);
+        if (j != std::min<int64_t>(mDims[1] - 1, (y + 1) * mCell + 1)) continue;
+        // The span's last row: reduce over each cell's x span.
+        for (int64_t c = 0; c < cx; ++c) {
+            CellRange r = emptyCell();
+            const size_t a = size_t(std::max<int64_t>(0, c * mCell - 1));
+            const size_t b = size_t(std::min<int64_t>(mDims[0] - 1, (c + 1) * mCell + 1));
+            for (size_t i = a; i <= b; ++i) {
+                r.sMin = std::min(r.sMin, lo[i]);
+                r.sMax = std::max(r.sMax, hi[i]);
+                r.gMax = std::max(r.gMax, gm[i]);
+            }
+            slab[size_t(c + cx * y)] = {r.sMin, r.sMax, r.gMax};
+        }
     }
 }
 
@@ -107,13 +128,14 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
         const T* v = typedData<T>(grid);
         tbb::parallel_for(tbb::blocked_range<int64_t>(0, d[2], slabGrain(grid)), [&](const tbb::blocked_range<int64_t>& r) {
             std::vector<float> s(nx), g(nx, std::numeric_limits<float>::infinity());
+            CellRangeRows::Bands bands;
             if (!gradientMax) {
                 std::vector<double> row(nx);
                 for (int64_t k = r.begin(); k < r.end(); ++k)
                     for (int64_t j = 0; j < d[1]; ++j) {
                         normaliseRun(v + size_t(j + d[1] * k) * nx, nx, lo, hi, row.data());
                         for (size_t i = 0; i < nx; ++i) s[i] = float(row[i]);
-                        rows.addRow(j, k, s.data(), g.data());
+                        rows.addRow(j, k, s.data(), g.data(), bands);
                     }
                 return;
             }
@@ -128,7 +150,7 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
                                     s[i] = float(sd[i]);
                                     g[i] = std::sqrt(fx * fx + fy * fy + fz * fz);
                                 }
-                                rows.addRow(j, k, s.data(), g.data());
+                                rows.addRow(j, k, s.data(), g.data(), bands);
                             });
         });
     });

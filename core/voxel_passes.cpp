@@ -58,20 +58,28 @@ ValueRange scanValueRange(const RawGrid& grid)
                     p.lo = std::min(p.lo, double(lo));
                     p.hi = std::max(p.hi, double(hi));
                 } else {
-                    // Non-finite voxels are left out: x − x is 0 only for finite x.
-                    T lo = std::numeric_limits<T>::infinity(), hi = -std::numeric_limits<T>::infinity();
-                    size_t bad = 0;
+                    // Non-finite voxels are left out: x − x is 0 only for finite x. Runs of at
+                    // most 2^20 voxels from their start, with a 32-bit count: with a 64-bit one,
+                    // GCC 12 took 64-bit lanes and gathered the voxels (2.3 GB/s on one thread).
+                    constexpr T kInf = std::numeric_limits<T>::infinity();
+                    constexpr size_t kRun = size_t(1) << 20;
+                    T lo = kInf, hi = -kInf;
+                    for (size_t b = r.begin(); b < r.end(); b += kRun) {
+                        const T* run = v + b;
+                        const size_t m = std::min(kRun, r.end() - b);
+                        uint32_t bad = 0;
 #pragma omp simd reduction(min : lo) reduction(max : hi) reduction(+ : bad)
-                    for (size_t i = r.begin(); i < r.end(); ++i) {
-                        const T x = v[i];
-                        const bool finite = x - x == T(0);
-                        lo = finite && x < lo ? x : lo;
-                        hi = finite && x > hi ? x : hi;
-                        bad += finite ? 0 : 1;
+                        for (size_t i = 0; i < m; ++i) {
+                            const T x = run[i];
+                            const bool finite = x - x == T(0);
+                            lo = std::min(lo, finite ? x : kInf);
+                            hi = std::max(hi, finite ? x : -kInf);
+                            bad += finite ? 0u : 1u;
+                        }
+                        p.nonFinite += bad;
                     }
                     p.lo = std::min(p.lo, double(lo));
                     p.hi = std::max(p.hi, double(hi));
-                    p.nonFinite += bad;
                 }
                 return p;
             },
@@ -140,6 +148,48 @@ void packRow(const double* s, const double* x, const double* y, const double* z,
              float* rec, float* sOut, float* gOut)
 {
     size_t i = 0;
+#if defined(__AVX512F__)
+    // Eight records (two cache lines) at a time where they start on a line: the four
+    // channels of eight voxels, transposed in 128-bit lanes, stored as whole lines.
+    if (reinterpret_cast<uintptr_t>(rec) % 64 == 0) {
+        const __m512d scale8 = _mm512_set1_pd(inv);
+        auto scaled8 = [&](const double* c) {
+            return _mm512_cvtpd_ps(_mm512_mul_pd(_mm512_cvtps_pd(_mm512_cvtpd_ps(_mm512_loadu_pd(c))), scale8));
+        };
+        for (; i + 8 <= n; i += 8) {
+            const __m256 r0 = _mm512_cvtpd_ps(_mm512_loadu_pd(s + i)), r1 = scaled8(x + i), r2 = scaled8(y + i),
+                         r3 = scaled8(z + i);
+            if (sOut) {
+                _mm256_storeu_ps(sOut + i, r0);
+                const __m256 m =
+                    _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r1, r1), _mm256_mul_ps(r2, r2)), _mm256_mul_ps(r3, r3));
+                _mm256_storeu_ps(gOut + i, _mm256_sqrt_ps(m));
+            }
+            const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
+            const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
+            // Record v of voxels 0–3 in the low lanes of u_v, of voxels 4–7 in the high ones.
+            const __m256 u0 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(1, 0, 1, 0));
+            const __m256 u1 = _mm256_shuffle_ps(t0, t2, _MM_SHUFFLE(3, 2, 3, 2));
+            const __m256 u2 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(1, 0, 1, 0));
+            const __m256 u3 = _mm256_shuffle_ps(t1, t3, _MM_SHUFFLE(3, 2, 3, 2));
+            auto join = [](__m256 lo, __m256 hi) {  // AVX512F has no 32x8 insert, the 64x4 one does
+                return _mm512_castpd_ps(
+                    _mm512_insertf64x4(_mm512_castpd256_pd512(_mm256_castps_pd(lo)), _mm256_castps_pd(hi), 1));
+            };
+            const __m512 a = join(u0, u1), b = join(u2, u3);
+            const __m512 line0 = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(2, 0, 2, 0));
+            const __m512 line1 = _mm512_shuffle_f32x4(a, b, _MM_SHUFFLE(3, 1, 3, 1));
+            float* o = rec + 4 * i;
+            if (stream) {
+                _mm512_stream_ps(o, line0);
+                _mm512_stream_ps(o + 16, line1);
+            } else {
+                _mm512_store_ps(o, line0);
+                _mm512_store_ps(o + 16, line1);
+            }
+        }
+    }
+#endif
 #if defined(__AVX__)
     // Four records at a time: the four channels of four voxels, transposed.
     const __m256d scale = _mm256_set1_pd(inv);
@@ -211,6 +261,7 @@ void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
         tbb::parallel_for(tbb::blocked_range<int64_t>(0, d[2], slabGrain(grid)), [&](const tbb::blocked_range<int64_t>& r) {
             const size_t nx = size_t(d[0]);
             std::vector<float> sRow(rows ? nx : 0), gRow(rows ? nx : 0);
+            CellRangeRows::Bands bands;
             gradientRows<T>(grid, lo, hi, r.begin(), r.end(), scratch.local(),
                             [&](int64_t j, int64_t k, const double* s, const double* x, const double* y, const double* z) {
                                 const int64_t at = j * strides[1] + k * strides[2];
@@ -223,7 +274,7 @@ void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
                                                                     : records;
                                 const int64_t gap = at + int64_t(nx);
                                 if (next > gap) std::memset(out + 4 * gap, 0, size_t(next - gap) * 16);
-                                if (rows) rows->addRow(j, k, sRow.data(), gRow.data());
+                                if (rows) rows->addRow(j, k, sRow.data(), gRow.data(), bands);
                                 if (consumed && j + 1 == d[1]) consumed->outputDone(k);
                             });
 #if defined(__AVX__)

@@ -240,17 +240,24 @@ inline int64_t slabGrain(const RawGrid& g)
 class CellRangeRows {
 public:
     CellRangeRows(const std::array<int64_t, 3>& dims, int cell);
-    void addRow(int64_t j, int64_t k, const float* s, const float* g);
+    /// What addRow() keeps between the rows of a slab: the rows of the cells in
+    /// progress along y, reduced element-wise. One per task.
+    class Bands {
+        friend class CellRangeRows;
+        std::vector<float> mRows;
+    };
+    void addRow(int64_t j, int64_t k, const float* s, const float* g, Bands& bands);
     std::vector<CellRange> finish() const;
 
 private:
-    struct Partial {  // a CellRange without initialisers: row 0 of its slab sets it
+    struct Partial {  // a CellRange without initialisers: the last row of its y span sets it
         float sMin, sMax, gMax;
     };
     std::array<int64_t, 3> mDims, mCells{};
     int mCell;
-    /// Per slab k, per cell column (cx, cy); uninitialised until the slab's row 0, so
-    /// its pages (200 MB at 1024³) are first touched by the threads of the pass.
+    /// Per slab k, per cell column (cx, cy); uninitialised until the last row of the
+    /// cell's y span, so its pages (200 MB at 1024³) are first touched by the threads of
+    /// the pass.
     std::vector<Partial, HugePageAllocator<Partial>> mPerSlab;
 };
 
