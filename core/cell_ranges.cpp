@@ -109,6 +109,9 @@ std::vector<CellRange> CellRangeRows::finish() const
             const Partial* slab = mPerSlab.data() + size_t(k) * column;
             for (size_t i = 0; i < column; ++i) merge(cells[i], slab[i]);
         }
+        // The rows gave |∇s/G|²: the root of the largest is the largest root (the root is
+        // monotonic and correctly rounded), one root per cell instead of per voxel.
+        for (size_t i = 0; i < column; ++i) cells[i].gMax = std::sqrt(cells[i].gMax);
     });
     return out;
 }
@@ -143,12 +146,12 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
                             [&](int64_t j, int64_t k, const double* sd, const double* x, const double* y, const double* z) {
 #pragma omp simd
                                 for (size_t i = 0; i < nx; ++i) {
-                                    // The packed layout's components, and the magnitude the skipping bounds use.
+                                    // The packed layout's components, and the squared magnitude the skipping bounds use.
                                     const float fx = float(double(float(x[i])) * inv);
                                     const float fy = float(double(float(y[i])) * inv);
                                     const float fz = float(double(float(z[i])) * inv);
                                     s[i] = float(sd[i]);
-                                    g[i] = std::sqrt(fx * fx + fy * fy + fz * fz);
+                                    g[i] = fx * fx + fy * fy + fz * fz;
                                 }
                                 rows.addRow(j, k, s.data(), g.data(), bands);
                             });

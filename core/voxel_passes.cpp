@@ -143,7 +143,7 @@ namespace {
 
 /// Writes n records {s, ∇s/G} from rows of doubles; `stream` stores past the caches
 /// (the layout is larger than they are, and the render reads it from memory anyway).
-/// With `sOut` and `gOut`, also the float s and |∇s/G| of each record (for the cells).
+/// With `sOut` and `gOut`, also the float s and |∇s/G|² of each record (for the cells).
 void packRow(const double* s, const double* x, const double* y, const double* z, size_t n, double inv, bool stream,
              float* rec, float* sOut, float* gOut)
 {
@@ -163,7 +163,7 @@ void packRow(const double* s, const double* x, const double* y, const double* z,
                 _mm256_storeu_ps(sOut + i, r0);
                 const __m256 m =
                     _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(r1, r1), _mm256_mul_ps(r2, r2)), _mm256_mul_ps(r3, r3));
-                _mm256_storeu_ps(gOut + i, _mm256_sqrt_ps(m));
+                _mm256_storeu_ps(gOut + i, m);
             }
             const __m256 t0 = _mm256_unpacklo_ps(r0, r1), t1 = _mm256_unpackhi_ps(r0, r1);
             const __m256 t2 = _mm256_unpacklo_ps(r2, r3), t3 = _mm256_unpackhi_ps(r2, r3);
@@ -202,7 +202,7 @@ void packRow(const double* s, const double* x, const double* y, const double* z,
         if (sOut) {
             _mm_storeu_ps(sOut + i, r0);
             const __m128 m = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r1, r1), _mm_mul_ps(r2, r2)), _mm_mul_ps(r3, r3));
-            _mm_storeu_ps(gOut + i, _mm_sqrt_ps(m));
+            _mm_storeu_ps(gOut + i, m);
         }
         _MM_TRANSPOSE4_PS(r0, r1, r2, r3);
         float* o = rec + 4 * i;
@@ -229,7 +229,7 @@ void packRow(const double* s, const double* x, const double* y, const double* z,
         r[3] = float(double(float(z[i])) * inv);
         if (sOut) {
             sOut[i] = r[0];
-            gOut[i] = std::sqrt(r[1] * r[1] + r[2] * r[2] + r[3] * r[3]);
+            gOut[i] = r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
         }
     }
 }

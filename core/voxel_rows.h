@@ -234,8 +234,8 @@ inline int64_t slabGrain(const RawGrid& g)
     return std::max<int64_t>(4, std::min<int64_t>(g.dims[2] / 8 + 1, (int64_t(1) << 24) / slab));
 }
 
-/// MacroGrid's fine cells (cellRanges()) built from rows of float s and |∇s/G| as a pass
-/// produces them: addRow() is safe from several threads for different slabs k, each
+/// MacroGrid's fine cells (cellRanges()) built from rows of float s and |∇s/G|² as a pass
+/// produces them (finish() takes the roots): addRow() is safe from several threads for different slabs k, each
 /// slab's rows from one thread in order of j (as gradientRows() gives them).
 class CellRangeRows {
 public:
