@@ -65,7 +65,7 @@ endif()
 
 # The lane-sampler test compares paths bit for bit: build it as renderer.cpp is built.
 set_source_files_properties(unit/dense_sampler_test.cpp unit/native_sampler_test.cpp unit/stencil_sampler_test.cpp
-  unit/voxel_passes_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
+  unit/voxel_passes_test.cpp unit/gradient_max_test.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 
 # Sweeps over many processes (experiments/cluster/): shard selection, locks, sharded runs.
 ibatm_test_suite(ibatm_cluster_tests slurm/unit unit)

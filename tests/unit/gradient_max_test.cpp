@@ -167,6 +167,46 @@ TEST(GradientMax, ALoneSpikeAtAFaceEdgeOrCornerIsFound)
         }
 }
 
+TEST(GradientMax, ARowThatFloatRanksBelowAnotherIsStillFound)
+{
+    // Two corners of a 1 × 8 × 8 grid with one-sided gradients (p, q) and (p', q'), nearly
+    // tied in |∇|², that float arithmetic (the screen's, on unit spacing: the weights are
+    // 1) ranks one way and exact arithmetic the other: the double maximum is in the row
+    // the screen ranks second. (This file is built without FMA contraction, as the screen.)
+    std::mt19937 rng(7);
+    std::uniform_real_distribution<float> u(1.0f, 2.0f);
+    int reversed = 0;
+    for (int trial = 0; trial < 4000 && reversed < 40; ++trial) {
+        const float p = u(rng), q = u(rng), p2 = u(rng);
+        const double rest = double(p) * p + double(q) * q - double(p2) * p2;
+        if (rest < 1.0) continue;
+        float q2 = std::nextafter(float(std::sqrt(rest)), 0.0f);
+        for (int step = 0; step < 3; ++step, q2 = std::nextafter(q2, 4.0f)) {
+            const float pp = p * p, qq = q * q, pp2 = p2 * p2, qq2 = q2 * q2;
+            const float estA = pp + qq, estB = pp2 + qq2;
+            const double exactA = double(p) * p + double(q) * q, exactB = double(p2) * p2 + double(q2) * q2;
+            if (!((estA > estB && exactB > exactA * (1 + 1e-12)) || (estB > estA && exactA > exactB * (1 + 1e-12))))
+                continue;
+            ++reversed;
+            RawGrid g;
+            g.dims = {1, 8, 8};
+            g.type = VoxelType::Float32;
+            std::vector<float> v(64, 0.0f);
+            v[1 + 8 * 0] = p;     // corner (j, k) = (0, 0): ∇ = (p, q)
+            v[0 + 8 * 1] = q;
+            v[6 + 8 * 7] = -p2;   // corner (7, 7): ∇ = (p', q')
+            v[7 + 8 * 6] = -q2;
+            g.data.resize(v.size() * sizeof(float));
+            std::memcpy(g.data.data(), v.data(), g.data.size());
+            const ValueRange r = scanValueRange(g);
+            const auto screened = screenedGradientMax(g, r.min, r.max);
+            ASSERT_TRUE(screened.has_value());
+            EXPECT_EQ(*screened, gradientMaxOfEveryVoxel(g, r.min, r.max)) << p << " " << q << " " << p2 << " " << q2;
+        }
+    }
+    EXPECT_GE(reversed, 20);
+}
+
 TEST(GradientMax, TheScreenRunsOnTheMarschnerLobbVolume)
 {
     const RawGrid g = makeMarschnerLobb({41, 41, 41});
