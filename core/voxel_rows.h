@@ -235,8 +235,9 @@ inline int64_t slabGrain(const RawGrid& g)
 }
 
 /// MacroGrid's fine cells (cellRanges()) built from rows of float s and |∇s/G|² as a pass
-/// produces them (finish() takes the roots): addRow() is safe from several threads for different slabs k, each
-/// slab's rows from one thread in order of j (as gradientRows() gives them).
+/// produces them (finish() takes the roots): addRow() is safe from several threads for
+/// different slabs k, each slab's rows from one thread in order of j (as gradientRows()
+/// gives them).
 class CellRangeRows {
 public:
     CellRangeRows(const std::array<int64_t, 3>& dims, int cell);

@@ -5,10 +5,11 @@
 //
 // `gradient_max` is G by the float screen (core/gradient_max.cpp), `gradient_max_full` by
 // the double gradient of every voxel (its reference). `pack_warm` writes the packed
-// layout into memory touched before (what the pass itself costs); `pack_fresh` into a new allocation each time, as `ibatm render` does, so it
-// includes the kernel's first touch of the pages (on VMs that back memory lazily, the
-// larger part). Counter `Mvox`: M voxels per second of wall time. Read the `_max` rows'
-// Mvox (the least disturbed repetition) and the `_min` rows' time.
+// layout into memory touched before (what the pass itself costs); `pack_fresh` into a
+// new allocation each time, as `ibatm render` does, so it includes the kernel's first
+// touch of the pages (on VMs that back memory lazily, the larger part). Counter `Mvox`:
+// M voxels per second of wall time. Read the `_max` rows' Mvox (the least disturbed
+// repetition) and the `_min` rows' time.
 #include "core/generators.h"
 #include "core/huge_page_allocator.h"
 #include "core/volume.h"
