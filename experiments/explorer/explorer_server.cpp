@@ -228,6 +228,23 @@ void ExplorerServer::routes()
         res.set_content(std::move(bytes), "application/octet-stream");
     }));
 
+    http.Post("/api/record", guarded([this](const httplib::Request& req, httplib::Response& res) {
+        ExploreFrame frame = mSession.parse(setOf(requestBody(req)));
+        std::atomic<uint64_t> stop{0};
+        frame.settings.cancel = {&stop, 0};
+        const uint64_t ticket = mGate.ticket();  // a newer frame supersedes it, as a render
+        std::vector<std::string> recorded;
+        {
+            const std::lock_guard lock(mRenderLock);
+            const RenderGate::Active active(mGate, stop);
+            if (!mGate.current(ticket)) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+            const HangupWatch watch(req.remote_addr, req.remote_port, req.local_port, stop);
+            recorded = mSession.record(frame);
+        }
+        if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+        answer(res, 200, {{"recorded", recorded}});
+    }));
+
     http.Post("/api/neighbourhood", guarded([this](const httplib::Request& req, httplib::Response& res) {
         const json body = requestBody(req);
         const json& set = setOf(body);

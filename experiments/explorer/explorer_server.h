@@ -12,6 +12,9 @@
 ///   then names the recorded measures, whose weights (and the tone map) the next such
 ///   frame may change at the cost of a composite. 204 (no content, X-Ibatm-Superseded)
 ///   when a newer request superseded it;
+/// - `POST /api/record {set}` → `{"recorded": [measure names]}`: records the frame so
+///   that a later `recomposite` frame moving those weights is composited (none: not
+///   ibatm, or its runs do not fit); superseded (204) by any newer frame, as a render;
 /// - `POST /api/neighbourhood {set, step}` → each available measure's weight −/+ a step as
 ///   thumbnails, one RGB8 block after the other; their labels in X-Ibatm-Thumbs;
 /// - `POST /api/save {name, set}`, `POST /api/experiment {experiment, variant, set}`,

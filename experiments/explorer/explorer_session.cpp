@@ -244,16 +244,7 @@ RenderResult ExplorerSession::render(const ExploreFrame& frame, bool recomposite
             mLastFull && WeightCache::sameButWeights(*mLastFull, s) && !sameWeights(mLastFull->compositing, s.compositing);
         mLastFull = s;
         mLastFull->cancel = {};
-        // A frame whose runs did not fit is not tried again while only its weights move.
-        const bool tooLarge = mTooLarge && WeightCache::sameButWeights(*mTooLarge, s) &&
-                              measureKeys(mTooLarge->compositing) == measureKeys(s.compositing);
-        if (!weightsMoved || tooLarge) return ibatm::render(mVolume, s);
-        mRecorded.reset();  // its memory first
-        mRecorded = WeightCache::record(mVolume, s, kExploreMaxRecordedBytes);
-        if (!mRecorded) {
-            if (!s.cancel.raised()) mTooLarge = mLastFull;  // else superseded: discarded
-            return ibatm::render(mVolume, s);
-        }
+        if (!weightsMoved || !recordFrame(s)) return ibatm::render(mVolume, s);
         walked = mRecorded->recording();
     }
     RenderResult r = mRecorded->composite(s);
@@ -264,6 +255,30 @@ RenderResult ExplorerSession::render(const ExploreFrame& frame, bool recomposite
     if (recorded)
         for (const auto& m : mRecorded->measures()) recorded->push_back(m.measure->info().name);
     return r;
+}
+
+std::vector<std::string> ExplorerSession::record(const ExploreFrame& frame)
+{
+    const RenderSettings s = bound(frame);
+    std::vector<std::string> names;
+    if (!WeightCache::recordable(s) || ((!mRecorded || !mRecorded->serves(s)) && !recordFrame(s))) return names;
+    for (const auto& m : mRecorded->measures()) names.push_back(m.measure->info().name);
+    return names;
+}
+
+bool ExplorerSession::recordFrame(const RenderSettings& s)
+{
+    // A frame whose runs did not fit is not tried again while only its weights move.
+    if (mTooLarge && WeightCache::sameButWeights(*mTooLarge, s) &&
+        measureKeys(mTooLarge->compositing) == measureKeys(s.compositing))
+        return false;
+    mRecorded.reset();  // its memory first
+    mRecorded = WeightCache::record(mVolume, s, kExploreMaxRecordedBytes);
+    if (!mRecorded && !s.cancel.raised()) {  // else superseded: nothing is known
+        mTooLarge = s;
+        mTooLarge->cancel = {};
+    }
+    return mRecorded.has_value();
 }
 
 std::vector<RenderResult> ExplorerSession::renderMany(const std::vector<ExploreFrame>& frames)

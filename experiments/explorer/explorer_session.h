@@ -62,6 +62,11 @@ public:
     /// time; any other frame is rendered as such. `recorded` (unless
     /// null) names the recorded measures of a composited frame, else it is left empty.
     RenderResult render(const ExploreFrame& frame, bool recomposite = false, std::vector<std::string>* recorded = nullptr);
+
+    /// Records an ibatm frame (the one on screen, while the view rests) so that the next
+    /// move of its weights is composited. @return the measures recorded, none when the
+    /// frame is not ibatm, its runs do not fit, or its settings.cancel was raised.
+    std::vector<std::string> record(const ExploreFrame& frame);
     /// The same for many frames, through renderBatch (one walk where they share it).
     std::vector<RenderResult> renderMany(const std::vector<ExploreFrame>& frames);
 
@@ -81,6 +86,8 @@ private:
     ExploreFrame parseLocked(const nlohmann::json& set) const;
 
     RenderSettings bound(const ExploreFrame& frame);
+    /// Records `s` into mRecorded (false when its runs do not fit or it was cancelled).
+    bool recordFrame(const RenderSettings& s);
 
     std::string mConfigPath;
     std::string mBaseDir;

@@ -176,6 +176,9 @@ def check_page(ibatm, screenshot):
         top = frame_rgb(driver)
         assert top != zoomed, "the +z view button did nothing"
         wait(driver, "return (window.ibatm.thumbnails || 0) > 0", what="the neighbourhood thumbnails")
+        # At rest the view is recorded, so that its next weight move is composited at once.
+        wait(driver, "const r = window.ibatm.recorded; return r && r.seq === window.ibatm.seq && r.measures.length > 0",
+             what="the view at rest recorded")
 
         # Save and export; `ibatm render` of the saved config is the frame on screen.
         driver.find_element(By.ID, "name").clear()
@@ -200,7 +203,7 @@ def check_page(ibatm, screenshot):
         assert "compositing.weights.max_gradient" in url, url
         driver.get("about:blank")
         driver.get(url)
-        wait_full(driver)
+        wait_exact(driver)
         assert frame_rgb(driver) == top, "reloading the URL did not restore the frame"
 
         errors = console_errors(driver)

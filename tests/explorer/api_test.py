@@ -102,6 +102,21 @@ class ApiTest(unittest.TestCase):
             self.assertEqual(status, 400, bad)
             self.assertIn('"recomposite"', json.loads(body)["error"])
 
+    def test_record_at_rest(self):
+        """/api/record records the frame on screen: the first weight move after it is
+        composited; a dvr frame records nothing."""
+        view = {"camera.azimuth": 83, "compositing.weights.max_intensity": 1.0}
+        status, _, body = self.server.request("/api/record", {"set": view})
+        self.assertEqual(status, 200)
+        self.assertEqual(json.loads(body)["recorded"], ["max_intensity"])
+        moved = dict(view, **{"compositing.weights.max_intensity": 2.5})
+        status, h, _ = self.server.request("/api/render", {"set": moved, "recomposite": True})
+        self.assertEqual((status, h.get("X-Ibatm-Recomposited")), (200, "max_intensity"))
+        status, _, body = self.server.request("/api/record", {"set": dict(view, **{"compositing.mode": "dvr"})})
+        self.assertEqual((status, json.loads(body)["recorded"]), (200, []))
+        status, _, body = self.server.request("/api/record", {"set": {"camera.width": 0}})
+        self.assertEqual(status, 400)
+
     def test_bad_values_get_the_render_message(self):
         cases = [("compositing.weights.max_gradient", "-1"), ("compositing.weights.max_gradiant", "1"),
                  ("compositing.mode", "ibatn"), ("camera.width", "0"), ("sampling.step", "abc"),

@@ -9,7 +9,9 @@
 // Full frames ask to be recomposited: while only weights move, the server composites
 // them from the runs it recorded (X-Ibatm-Recomposited names the measures recorded),
 // in milliseconds and within 1e-6 of the render, so such moves skip the preview. Such a
-// frame is followed, once the view has rested REST ms, by the exact one ('exact').
+// frame is followed, once the view has rested REST ms, by the exact one ('exact'); an
+// exact ibatm frame, once the view has rested, is recorded (/api/record) for the next
+// weight move, and then come the thumbnails.
 'use strict';
 
 // A preview divides width and height by ibatm.previewDivisor, adapted (adaptPreview)
@@ -243,7 +245,7 @@ function requestFrame(seq, preview, exact) {
           // Thumbnails hold the render lock until stopped between tiles: while the view
           // still moves, they would delay its next frame. So does the exact frame.
           if (stats.recomposited) exactTimer = setTimeout(() => { if (seq === ibatm.seq) requestFrame(seq, 1, true); }, REST);
-          else thumbTimer = setTimeout(() => { if (seq === ibatm.seq) requestNeighbourhood(seq); }, THUMB_REST);
+          else thumbTimer = setTimeout(() => { if (seq === ibatm.seq) requestRecord(seq); }, THUMB_REST);
         }
       });
     })
@@ -278,6 +280,24 @@ function showStats(s, w, h, preview) {
     `${msps.toFixed(1)} M samples/s · evaluated ${share.toFixed(1)}% of samples`;
 }
 function showError(text) { $('error').textContent = text || ''; }
+
+// The frame on screen recorded for the next weight move (unless it is already), then
+// the thumbnails.
+function requestRecord(seq) {
+  if (state['compositing.mode'] !== 'ibatm' || recomposable()) { requestNeighbourhood(seq); return; }
+  const ctl = thumbRequest = new AbortController();
+  const base = walkKey();
+  fetch('/api/record', {method: 'POST', headers, signal: ctl.signal, body: JSON.stringify({set: state})})
+    .then(async (res) => {
+      if (res.status === 204 || !res.ok || seq !== ibatm.seq) return;
+      const names = (await res.json()).recorded;
+      if (seq !== ibatm.seq) return;
+      recorded = names.length ? {base, measures: names} : null;
+      ibatm.recorded = {seq, measures: names};
+      requestNeighbourhood(seq);
+    })
+    .catch((e) => { if (e.name !== 'AbortError' && seq === ibatm.seq) showError(String(e)); });
+}
 
 // --- the weight neighbourhood: each weight − and + a step, as thumbnails ---------------
 function requestNeighbourhood(seq) {
