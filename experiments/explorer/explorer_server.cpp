@@ -199,6 +199,10 @@ void ExplorerServer::routes()
         const int channels = channelsOf(body);
         const bool recomposite = boolField(body, "recomposite");
         scaleDown(frame.settings.camera, preview);
+        // A preview also takes half the samples along each ray (VTK's interactive sample
+        // distance): its rays are far apart, so each sample misses the caches, and half
+        // the samples is half its time; opacity correction keeps the look (SPEC §3).
+        if (preview > 1) frame.settings.sampling.step *= 2;
         std::atomic<uint64_t> stop{0};
         frame.settings.cancel = {&stop, 0};
         const uint64_t ticket = mGate.ticket();

@@ -6,7 +6,8 @@
 /// - `GET /api/info` measures, modes, base values;
 /// - `POST /api/render {set, preview, format}` → the tone-mapped frame as raw RGB8 (or
 ///   RGBA8 with alpha 255 at `format: "rgba"`, the page's), rows top first, its size and
-///   stats in X-Ibatm-* headers; `preview` (1-16) divides width and height. With
+///   stats in X-Ibatm-* headers; `preview` (2-16) divides width and height and doubles
+///   the step (1: the frame as configured). With
 ///   `recomposite: true` an ibatm frame may come from the runs of the last one recorded
 ///   (ExplorerSession::render; within 1e-6 of `ibatm render`'s): X-Ibatm-Recomposited
 ///   then names the recorded measures, whose weights (and the tone map) the next such

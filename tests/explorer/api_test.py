@@ -210,8 +210,9 @@ class ApiTest(unittest.TestCase):
             self.assertEqual((t["width"], t["height"]), (32, 24))
             thumb = body[offset:offset + 32 * 24 * 3]
             offset += len(thumb)
-            one = dict(state, **{"compositing.weights." + t["measure"]: t["weight"]})
-            _, _, alone = self.server.render(one, preview=2)
+            one = dict(state, **{"compositing.weights." + t["measure"]: t["weight"], "camera.width": 32,
+                                 "camera.height": 24})
+            _, _, alone = self.server.render(one)
             # The batch is within 1e-6 of each separate render: at most one step of 8 bits.
             self.assertLessEqual(max(abs(a - b) for a, b in zip(thumb, alone)), 1, t)
         self.assertEqual(offset, len(body))
