@@ -15,6 +15,20 @@
 
 namespace ibatm::test {
 
+/// A random orbit camera (any azimuth, elevation within ±70°, perspective for 30 %,
+/// 17–40 pixels a side) and step (1 voxel for 40 %, else 0.4–1.3).
+inline void randomOrbitView(std::mt19937& rng, RenderSettings& s)
+{
+    auto uni = [&](double lo, double hi) { return std::uniform_real_distribution<double>(lo, hi)(rng); };
+    s.camera.type = CameraSettings::Type::Orbit;
+    s.camera.azimuth = uni(0, 360);
+    s.camera.elevation = uni(-70, 70);
+    s.camera.perspective = uni(0, 1) < 0.3;
+    s.camera.width = int(uni(17, 40));
+    s.camera.height = int(uni(17, 40));
+    s.sampling.step = uni(0, 1) < 0.4 ? 1.0 : uni(0.4, 1.3);
+}
+
 /// A float32 volume whose voxel (i, j, k) is f(i, j, k).
 inline Volume makeVolume(std::array<int64_t, 3> dims, const std::function<float(int64_t, int64_t, int64_t)>& f,
                          std::array<double, 3> spacing = {1, 1, 1},

@@ -51,13 +51,7 @@ double uni(std::mt19937& rng, double lo, double hi) { return std::uniform_real_d
 RenderSettings randomBase(std::mt19937& rng)
 {
     RenderSettings s;
-    s.camera.type = CameraSettings::Type::Orbit;
-    s.camera.azimuth = uni(rng, 0, 360);
-    s.camera.elevation = uni(rng, -70, 70);
-    s.camera.perspective = uni(rng, 0, 1) < 0.3;
-    s.camera.width = int(uni(rng, 17, 40));
-    s.camera.height = int(uni(rng, 17, 40));
-    s.sampling.step = uni(rng, 0, 1) < 0.4 ? 1.0 : uni(rng, 0.4, 1.3);
+    test::randomOrbitView(rng, s);
     s.sampling.jitter = uni(rng, 0, 1) < 0.2;
     s.transfer.opacityScale = uni(rng, 0, 1) < 0.2 ? 1e3 : uni(rng, 0.05, 1.5);
     if (uni(rng, 0, 1) < 0.35) {  // colour: the three-channel loops

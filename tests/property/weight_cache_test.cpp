@@ -43,13 +43,7 @@ Volume ballVolume(uint32_t seed)
 RenderSettings randomView(std::mt19937& rng)
 {
     RenderSettings s;
-    s.camera.type = CameraSettings::Type::Orbit;
-    s.camera.azimuth = uni(rng, 0, 360);
-    s.camera.elevation = uni(rng, -70, 70);
-    s.camera.perspective = uni(rng, 0, 1) < 0.3;
-    s.camera.width = int(uni(rng, 17, 40));
-    s.camera.height = int(uni(rng, 17, 40));
-    s.sampling.step = uni(rng, 0, 1) < 0.4 ? 1.0 : uni(rng, 0.4, 1.3);
+    test::randomOrbitView(rng, s);
     s.transfer.opacityScale = uni(rng, 0, 1) < 0.2 ? 1e3 : uni(rng, 0.05, 1.5);
     if (uni(rng, 0, 1) < 0.4)
         s.transfer.points = {{0.0, 0, 0, 0, 0}, {0.3, 1, 0.2, 0, 0.1}, {0.6, 0.1, 1, 0.3, 0.6}, {1.0, 0.2, 0.3, 1, 1}};
