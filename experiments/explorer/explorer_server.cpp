@@ -123,6 +123,25 @@ bool sameToken(const std::string& a, const std::string& b)
     return diff == 0;
 }
 
+/// Runs `work` under the render lock for the request holding `ticket` of `gate`: not
+/// at all when a newer request took the gate meanwhile, stopped between tiles (by
+/// `stop`) when one takes it or the client hangs up. @throw HttpError 204 either way.
+template <class Work>
+auto runGated(std::mutex& renderLock, RenderGate& gate, uint64_t ticket, const httplib::Request& req,
+              std::atomic<uint64_t>& stop, Work work)
+{
+    decltype(work()) out;
+    {
+        const std::lock_guard lock(renderLock);
+        const RenderGate::Active active(gate, stop);
+        if (!gate.current(ticket)) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+        const HangupWatch watch(req.remote_addr, req.remote_port, req.local_port, stop);
+        out = work();
+    }
+    if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+    return out;
+}
+
 void scaleDown(CameraSettings& c, int divisor)
 {
     c.width = std::max(1, (c.width + divisor - 1) / divisor);
@@ -207,16 +226,9 @@ void ExplorerServer::routes()
         frame.settings.cancel = {&stop, 0};
         const uint64_t ticket = mGate.ticket();
         mThumbGate.ticket();  // a moving view makes the thumbnails of the old one moot
-        RenderResult r;
         std::vector<std::string> recorded;
-        {
-            const std::lock_guard lock(mRenderLock);
-            const RenderGate::Active active(mGate, stop);
-            if (!mGate.current(ticket)) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
-            const HangupWatch watch(req.remote_addr, req.remote_port, req.local_port, stop);
-            r = mSession.render(frame, recomposite, &recorded);
-        }
-        if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+        const RenderResult r = runGated(mRenderLock, mGate, ticket, req, stop,
+                                        [&] { return mSession.render(frame, recomposite, &recorded); });
         std::string bytes = frameBytes(r.image, frame.settings.tonemap, channels);
         const auto& s = r.stats;
         res.set_header("X-Ibatm-Width", std::to_string(s.width));
@@ -237,15 +249,8 @@ void ExplorerServer::routes()
         std::atomic<uint64_t> stop{0};
         frame.settings.cancel = {&stop, 0};
         const uint64_t ticket = mGate.ticket();  // a newer frame supersedes it, as a render
-        std::vector<std::string> recorded;
-        {
-            const std::lock_guard lock(mRenderLock);
-            const RenderGate::Active active(mGate, stop);
-            if (!mGate.current(ticket)) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
-            const HangupWatch watch(req.remote_addr, req.remote_port, req.local_port, stop);
-            recorded = mSession.record(frame);
-        }
-        if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+        const std::vector<std::string> recorded =
+            runGated(mRenderLock, mGate, ticket, req, stop, [&] { return mSession.record(frame); });
         answer(res, 200, {{"recorded", recorded}});
     }));
 
@@ -280,15 +285,8 @@ void ExplorerServer::routes()
         std::atomic<uint64_t> stop{0};
         for (auto& f : frames) f.settings.cancel = {&stop, 0};
         const uint64_t ticket = mThumbGate.ticket();
-        std::vector<RenderResult> results;
-        {
-            const std::lock_guard lock(mRenderLock);
-            const RenderGate::Active active(mThumbGate, stop);
-            if (!mThumbGate.current(ticket)) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
-            const HangupWatch watch(req.remote_addr, req.remote_port, req.local_port, stop);
-            results = mSession.renderMany(frames);
-        }
-        if (stop.load() != 0) throw HttpError{kStatusSuperseded, "superseded by a newer request"};
+        const std::vector<RenderResult> results =
+            runGated(mRenderLock, mThumbGate, ticket, req, stop, [&] { return mSession.renderMany(frames); });
         std::string bytes;
         for (size_t i = 0; i < results.size(); ++i) bytes += frameBytes(results[i].image, frames[i].settings.tonemap, 3);
         res.set_header("X-Ibatm-Thumbs", labels.dump());
