@@ -252,16 +252,20 @@ RenderResult ExplorerSession::render(const ExploreFrame& frame, bool recomposite
         r.stats.renderMs += walked->renderMs;
         r.stats.samplesEvaluated = walked->samplesEvaluated;
     }
-    if (recorded)
-        for (const auto& m : mRecorded->measures()) recorded->push_back(m.measure->info().name);
+    if (recorded) *recorded = recordedNames();
     return r;
 }
 
 std::vector<std::string> ExplorerSession::record(const ExploreFrame& frame)
 {
     const RenderSettings s = bound(frame);
+    if (!WeightCache::recordable(s) || ((!mRecorded || !mRecorded->serves(s)) && !recordFrame(s))) return {};
+    return recordedNames();
+}
+
+std::vector<std::string> ExplorerSession::recordedNames() const
+{
     std::vector<std::string> names;
-    if (!WeightCache::recordable(s) || ((!mRecorded || !mRecorded->serves(s)) && !recordFrame(s))) return names;
     for (const auto& m : mRecorded->measures()) names.push_back(m.measure->info().name);
     return names;
 }

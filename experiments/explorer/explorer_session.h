@@ -88,6 +88,8 @@ private:
     RenderSettings bound(const ExploreFrame& frame);
     /// Records `s` into mRecorded (false when its runs do not fit or it was cancelled).
     bool recordFrame(const RenderSettings& s);
+    /// The names of mRecorded's measures.
+    std::vector<std::string> recordedNames() const;
 
     std::string mConfigPath;
     std::string mBaseDir;
