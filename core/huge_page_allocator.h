@@ -1,11 +1,13 @@
 /// @file huge_page_allocator.h
 /// @brief An allocator for large voxel arrays that asks the kernel for huge pages.
 ///
-/// A ray crosses a z-slice of a 256³ float volume every 256 KiB (1 MiB for the packed
-/// value+gradient layout), so with 4 KiB pages nearly every sample misses the TLB.
-/// Allocations of 2 MiB or more are aligned to 2 MiB and marked MADV_HUGEPAGE, which
-/// Linux honours when transparent huge pages are in `madvise` or `always` mode; where
-/// it does not, the memory is ordinary and only the alignment differs.
+/// Allocations of 2 MiB or more are aligned to 2 MiB and, where hugePagesPayOff() says
+/// so, marked MADV_HUGEPAGE (which Linux honours when transparent huge pages are in
+/// `madvise` or `always` mode; where it does not, the memory is ordinary and only the
+/// alignment differs). Huge pages make a first touch cheaper (one fault per 2 MiB
+/// instead of 512) except on some virtual machines (below), and the render loop faster
+/// on large volumes: a ray crosses a slab of a 512³ volume's packed records every 4 MiB,
+/// and with 4 KiB pages its render took 1.8× as long (results/bench/first_image.md).
 ///
 /// Elements a container adds without a value (`VoxelArray(n)`, `resize(n)`) are left
 /// uninitialised: the passes that fill a volume write every element, and a serial
@@ -23,6 +25,24 @@
 #include <sys/mman.h>
 
 namespace ibatm {
+
+/// Whether large blocks should ask for huge pages: yes, unless this process renders once
+/// (expectOneRender()) on a virtual machine whose balloon reports free memory to the host
+/// (virtio-balloon free page reporting). There the host takes back freed 2 MiB blocks,
+/// and a huge page built from one costs 10–20× what 4 KiB pages cost to touch: more
+/// than a single render gains from it. `IBATM_HUGE_PAGES=on|off` overrides the rule.
+bool hugePagesPayOff();
+/// The rule of hugePagesPayOff(): `setting` is IBATM_HUGE_PAGES (null when unset; what is
+/// neither "on" nor "off" is ignored).
+bool hugePagesPayOff(const char* setting, bool rendersOnce, bool hostReclaimsFreePages);
+/// Says that this process renders one image and exits (`ibatm render`); call it before
+/// the first large allocation.
+void expectOneRender();
+
+/// Returns the pages of [p, p + bytes) to the kernel on two threads, for blocks too large
+/// for one to release quickly (with 4 KiB pages, unmapping 264 MiB takes 40–45 ms on one
+/// core and 23 ms on two); a no-op for smaller blocks. The contents are lost.
+void releasePagesInParallel(void* p, size_t bytes) noexcept;
 
 template <class T>
 struct HugePageAllocator {
@@ -45,10 +65,14 @@ struct HugePageAllocator {
         const size_t rounded = (bytes + kHugePage - 1) / kHugePage * kHugePage;
         void* p = std::aligned_alloc(kHugePage, rounded);
         if (!p) throw std::bad_alloc();
-        ::madvise(p, rounded, MADV_HUGEPAGE);  // a hint: failure leaves ordinary pages
+        if (hugePagesPayOff()) ::madvise(p, rounded, MADV_HUGEPAGE);  // a hint: failure leaves ordinary pages
         return static_cast<T*>(p);
     }
-    void deallocate(T* p, size_t) noexcept { std::free(p); }
+    void deallocate(T* p, size_t n) noexcept
+    {
+        releasePagesInParallel(p, n * sizeof(T));
+        std::free(p);
+    }
 
     /// Default-initialises (leaves trivial types uninitialised) instead of zeroing.
     template <class U>

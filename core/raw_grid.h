@@ -29,8 +29,8 @@ bool parseVoxelType(const std::string& name, VoxelType& out);
 /// The SPEC names of every voxel type, for error messages.
 std::vector<std::string> voxelTypeNames();
 
-/// The bytes of a grid: owned (on huge pages where large: the samplers gather across the
-/// whole volume, and with 4 KiB pages nearly every gather misses the TLB), or a read-only
+/// The bytes of a grid: owned (on huge pages where large and hugePagesPayOff(): the
+/// samplers gather across the whole volume, and with 4 KiB pages most gathers miss the TLB), or a read-only
 /// view of memory that a keep-alive owns (a memory-mapped file, a caller's array). Either way at least kSlack readable bytes
 /// follow the last one, so that the samplers' 32-bit gathers of x-neighbour pairs of
 /// 8-bit voxels may read past the last voxel (and ignore what they read there).

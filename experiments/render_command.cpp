@@ -5,6 +5,7 @@
 // in place. SIGINT/SIGTERM remove the temporaries and exit with kExitInterrupted.
 #include "experiments/commands.h"
 
+#include "core/huge_page_allocator.h"
 #include "core/image_io.h"
 #include "core/measure_plugin.h"
 #include "core/render_config.h"
@@ -183,6 +184,7 @@ int runRenderCommand(const Args& args)
             return kExitOk;
         }
     const RenderArgs ra = parseArgs(args);
+    expectOneRender();
     const MeasureRegistry registry = measureRegistryWithPlugins(configPlugins(ra.config, ra.overrides));
     RenderJob job = loadRenderJob(ra.config, ra.overrides, registry, ra.dataRoot);
     job.settings.threads = ra.threads;

@@ -21,3 +21,8 @@ set_target_properties(ibatm_bench_preprocess PROPERTIES RUNTIME_OUTPUT_DIRECTORY
 add_executable(ibatm_bench_weight_cache weight_cache_bench.cpp)
 target_link_libraries(ibatm_bench_weight_cache PRIVATE ibatm_measures ibatm_core benchmark::benchmark ibatm_warnings)
 set_target_properties(ibatm_bench_weight_cache PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+# What fresh memory costs: first touch in 4 KiB or huge pages, and its release (core/huge_page_allocator.h).
+add_executable(ibatm_bench_pages pages_bench.cpp)
+target_link_libraries(ibatm_bench_pages PRIVATE ibatm_core benchmark::benchmark ibatm_warnings)
+set_target_properties(ibatm_bench_pages PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
