@@ -142,19 +142,30 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
                     }
                 return;
             }
-            gradientRows<T>(grid, lo, hi, r.begin(), r.end(), scratch.local(),
-                            [&](int64_t j, int64_t k, const double* sd, const double* x, const double* y, const double* z) {
+            // The packed layout's components, and the squared magnitude the skipping bounds use.
+            auto component = [inv](double c) { return float(double(float(c)) * inv); };
+            gradientRowParts<T>(
+                grid, lo, hi, r.begin(), r.end(), scratch.local(),
+                [&](int64_t j, int64_t k, const double* sd, const double* x, const RowDifferences& yz) {
+                    const Divisor &dy = *yz.y, &dz = *yz.z;
+                    if (dy.exact && dz.exact) {  // the usual case, a loop without divisions
 #pragma omp simd
-                                for (size_t i = 0; i < nx; ++i) {
-                                    // The packed layout's components, and the squared magnitude the skipping bounds use.
-                                    const float fx = float(double(float(x[i])) * inv);
-                                    const float fy = float(double(float(y[i])) * inv);
-                                    const float fz = float(double(float(z[i])) * inv);
-                                    s[i] = float(sd[i]);
-                                    g[i] = fx * fx + fy * fy + fz * fz;
-                                }
-                                rows.addRow(j, k, s.data(), g.data(), bands);
-                            });
+                        for (size_t i = 0; i < nx; ++i) {
+                            const float fx = component(x[i]), fy = component((yz.yPlus[i] - yz.yMinus[i]) * dy.inv),
+                                        fz = component((yz.zPlus[i] - yz.zMinus[i]) * dz.inv);
+                            s[i] = float(sd[i]);
+                            g[i] = fx * fx + fy * fy + fz * fz;
+                        }
+                    } else {
+                        for (size_t i = 0; i < nx; ++i) {
+                            const float fx = component(x[i]), fy = component(difference(yz.yPlus[i], yz.yMinus[i], dy)),
+                                        fz = component(difference(yz.zPlus[i], yz.zMinus[i], dz));
+                            s[i] = float(sd[i]);
+                            g[i] = fx * fx + fy * fy + fz * fz;
+                        }
+                    }
+                    rows.addRow(j, k, s.data(), g.data(), bands);
+                });
         });
     });
     return rows.finish();

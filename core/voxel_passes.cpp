@@ -3,7 +3,8 @@
 ///
 /// Gradients are computed slab by slab: each task normalises its slabs (and one on each
 /// side) once into a ring of three double slabs, then takes the central differences of
-/// whole rows in loops the compiler vectorises. The arithmetic is the one of SPEC §2 in
+/// whole rows in loops the compiler vectorises (the packing pass takes those along y and
+/// z in its own loop, as it writes the records). The arithmetic is the one of SPEC §2 in
 /// double, in the same order and with the same divisions (a division by a power of two
 /// is done as the multiplication it equals), so the results are bit for bit those of the
 /// plain per-voxel formula (tests/unit/voxel_passes_test.cpp holds them to it).
@@ -141,24 +142,33 @@ double gradientMaxOfEveryVoxel(const RawGrid& grid, double lo, double hi)
 
 namespace {
 
-/// Writes n records {s, ∇s/G} from rows of doubles; `stream` stores past the caches
-/// (the layout is larger than they are, and the render reads it from memory anyway).
-/// With `sOut` and `gOut`, also the float s and |∇s/G|² of each record (for the cells).
-void packRow(const double* s, const double* x, const double* y, const double* z, size_t n, double inv, bool stream,
-             float* rec, float* sOut, float* gOut)
+/// Writes n records {s, ∇s/G} from a row of s, its ∇s along x and the rows its y and z
+/// components are the differences of (taken here, in registers: the same arithmetic as
+/// differenceRows()); `stream` stores past the caches (the layout is larger than they
+/// are, and the render reads it from memory anyway). With `sOut` and `gOut`, also the
+/// float s and |∇s/G|² of each record (for the cells).
+void packRow(const double* s, const double* x, const RowDifferences& d, size_t n, double inv, bool stream, float* rec,
+             float* sOut, float* gOut)
 {
     size_t i = 0;
+#if defined(__AVX__)
+    // ∇s is rounded to float before it is scaled (the layout's bits).
+    const Divisor &dy = *d.y, &dz = *d.z;
+#endif
 #if defined(__AVX512F__)
     // Eight records (two cache lines) at a time where they start on a line: the four
     // channels of eight voxels, transposed in 128-bit lanes, stored as whole lines.
     if (reinterpret_cast<uintptr_t>(rec) % 64 == 0) {
         const __m512d scale8 = _mm512_set1_pd(inv);
-        auto scaled8 = [&](const double* c) {
-            return _mm512_cvtpd_ps(_mm512_mul_pd(_mm512_cvtps_pd(_mm512_cvtpd_ps(_mm512_loadu_pd(c))), scale8));
+        auto scaled8 = [&](__m512d c) { return _mm512_cvtpd_ps(_mm512_mul_pd(_mm512_cvtps_pd(_mm512_cvtpd_ps(c)), scale8)); };
+        auto difference8 = [](const double* a, const double* b, const Divisor& div) {
+            const __m512d t = _mm512_sub_pd(_mm512_loadu_pd(a), _mm512_loadu_pd(b));
+            return div.exact ? _mm512_mul_pd(t, _mm512_set1_pd(div.inv)) : _mm512_div_pd(t, _mm512_set1_pd(div.d));
         };
         for (; i + 8 <= n; i += 8) {
-            const __m256 r0 = _mm512_cvtpd_ps(_mm512_loadu_pd(s + i)), r1 = scaled8(x + i), r2 = scaled8(y + i),
-                         r3 = scaled8(z + i);
+            const __m256 r0 = _mm512_cvtpd_ps(_mm512_loadu_pd(s + i)), r1 = scaled8(_mm512_loadu_pd(x + i)),
+                         r2 = scaled8(difference8(d.yPlus + i, d.yMinus + i, dy)),
+                         r3 = scaled8(difference8(d.zPlus + i, d.zMinus + i, dz));
             if (sOut) {
                 _mm256_storeu_ps(sOut + i, r0);
                 const __m256 m =
@@ -193,12 +203,15 @@ void packRow(const double* s, const double* x, const double* y, const double* z,
 #if defined(__AVX__)
     // Four records at a time: the four channels of four voxels, transposed.
     const __m256d scale = _mm256_set1_pd(inv);
-    auto scaled = [&](const double* c) {
-        // ∇s is rounded to float before it is scaled (the layout's bits).
-        return _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_cvtps_pd(_mm256_cvtpd_ps(_mm256_loadu_pd(c))), scale));
+    auto scaled = [&](__m256d c) { return _mm256_cvtpd_ps(_mm256_mul_pd(_mm256_cvtps_pd(_mm256_cvtpd_ps(c)), scale)); };
+    auto difference4 = [](const double* a, const double* b, const Divisor& div) {
+        const __m256d t = _mm256_sub_pd(_mm256_loadu_pd(a), _mm256_loadu_pd(b));
+        return div.exact ? _mm256_mul_pd(t, _mm256_set1_pd(div.inv)) : _mm256_div_pd(t, _mm256_set1_pd(div.d));
     };
     for (; i + 4 <= n; i += 4) {
-        __m128 r0 = _mm256_cvtpd_ps(_mm256_loadu_pd(s + i)), r1 = scaled(x + i), r2 = scaled(y + i), r3 = scaled(z + i);
+        __m128 r0 = _mm256_cvtpd_ps(_mm256_loadu_pd(s + i)), r1 = scaled(_mm256_loadu_pd(x + i)),
+               r2 = scaled(difference4(d.yPlus + i, d.yMinus + i, dy)),
+               r3 = scaled(difference4(d.zPlus + i, d.zMinus + i, dz));
         if (sOut) {
             _mm_storeu_ps(sOut + i, r0);
             const __m128 m = _mm_add_ps(_mm_add_ps(_mm_mul_ps(r1, r1), _mm_mul_ps(r2, r2)), _mm_mul_ps(r3, r3));
@@ -225,8 +238,8 @@ void packRow(const double* s, const double* x, const double* y, const double* z,
         float* r = rec + 4 * i;
         r[0] = float(s[i]);
         r[1] = float(double(float(x[i])) * inv);
-        r[2] = float(double(float(y[i])) * inv);
-        r[3] = float(double(float(z[i])) * inv);
+        r[2] = float(double(float(difference(d.yPlus[i], d.yMinus[i], *d.y))) * inv);
+        r[3] = float(double(float(difference(d.zPlus[i], d.zMinus[i], *d.z))) * inv);
         if (sOut) {
             sOut[i] = r[0];
             gOut[i] = r[1] * r[1] + r[2] * r[2] + r[3] * r[3];
@@ -262,21 +275,21 @@ void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
             const size_t nx = size_t(d[0]);
             std::vector<float> sRow(rows ? nx : 0), gRow(rows ? nx : 0);
             CellRangeRows::Bands bands;
-            gradientRows<T>(grid, lo, hi, r.begin(), r.end(), scratch.local(),
-                            [&](int64_t j, int64_t k, const double* s, const double* x, const double* y, const double* z) {
-                                const int64_t at = j * strides[1] + k * strides[2];
-                                packRow(s, x, y, z, nx, inv, stream, out + 4 * at, rows ? sRow.data() : nullptr,
-                                        gRow.data());
-                                // Zeros up to the next row: the row's padding, after a slab's last
-                                // row the slab's, after the last voxel the one record past it.
-                                const int64_t next = j + 1 < d[1]   ? at + strides[1]
-                                                     : k + 1 < d[2] ? (k + 1) * strides[2]
-                                                                    : records;
-                                const int64_t gap = at + int64_t(nx);
-                                if (next > gap) std::memset(out + 4 * gap, 0, size_t(next - gap) * 16);
-                                if (rows) rows->addRow(j, k, sRow.data(), gRow.data(), bands);
-                                if (consumed && j + 1 == d[1]) consumed->outputDone(k);
-                            });
+            gradientRowParts<T>(grid, lo, hi, r.begin(), r.end(), scratch.local(),
+                                [&](int64_t j, int64_t k, const double* s, const double* x, const RowDifferences& yz) {
+                                    const int64_t at = j * strides[1] + k * strides[2];
+                                    packRow(s, x, yz, nx, inv, stream, out + 4 * at, rows ? sRow.data() : nullptr,
+                                            gRow.data());
+                                    // Zeros up to the next row: the row's padding, after a slab's last
+                                    // row the slab's, after the last voxel the one record past it.
+                                    const int64_t next = j + 1 < d[1]   ? at + strides[1]
+                                                         : k + 1 < d[2] ? (k + 1) * strides[2]
+                                                                        : records;
+                                    const int64_t gap = at + int64_t(nx);
+                                    if (next > gap) std::memset(out + 4 * gap, 0, size_t(next - gap) * 16);
+                                    if (rows) rows->addRow(j, k, sRow.data(), gRow.data(), bands);
+                                    if (consumed && j + 1 == d[1]) consumed->outputDone(k);
+                                });
 #if defined(__AVX__)
             if (stream) _mm_sfence();  // the streamed records are visible before the task ends
 #endif

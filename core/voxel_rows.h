@@ -152,15 +152,29 @@ inline void rowGradient(const RowNeighbours& r, size_t nx, const Divisor* one, c
         std::copy(scratch.zero.begin(), scratch.zero.end(), scratch.gz.begin());
 }
 
-/// Runs the gradient of every row of slabs [k0, k1) through rowDone(j, k, s, gx, gy, gz),
-/// each a row of dims[0] doubles; the rows of a slab in order of j.
+/// The differences along y and z that make one row's ∇s, for a caller that fuses them
+/// with what it does next: component y is (yPlus − yMinus) over `y`, z likewise; along a
+/// one-voxel axis both rows are the zero row (0 − 0 = +0, as a copy of zeros gives).
+struct RowDifferences {
+    const double *yPlus, *yMinus, *zPlus, *zMinus;
+    const Divisor *y, *z;
+};
+
+/// differenceRows()'s arithmetic on one element.
+inline double difference(double a, double b, const Divisor& d) { return d.exact ? (a - b) * d.inv : (a - b) / d.d; }
+
+/// Walks every row of slabs [k0, k1) as rowDone(j, k, s, gx, diffs): the row's normalised
+/// values and ∇s along x (dims[0] doubles each) and what its y and z components are made
+/// of; the rows of a slab in order of j.
 template <class T, class RowDone>
-void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1, RowScratch& scratch, RowDone&& rowDone)
+void gradientRowParts(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1, RowScratch& scratch,
+                      RowDone&& rowDone)
 {
     const auto d = g.dims;
     const size_t nx = size_t(d[0]), slab = size_t(d[0] * d[1]);
     const Divisor one[3] = {Divisor(g.spacing[0]), Divisor(g.spacing[1]), Divisor(g.spacing[2])};
     const Divisor two[3] = {Divisor(2.0 * g.spacing[0]), Divisor(2.0 * g.spacing[1]), Divisor(2.0 * g.spacing[2])};
+    const Divisor unit(1.0);
     const T* v = typedData<T>(g);
 
     // A ring of normalised slabs: slab k lives at ring[k % 3] (k − 1, k, k + 1 never collide).
@@ -173,8 +187,9 @@ void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1
         normaliseRun(v + size_t(k) * slab, slab, lo, hi, slabAt(k));
         held[k % 3] = k;
     };
-    auto &gx = scratch.gx, &gy = scratch.gy, &gz = scratch.gz, &zero = scratch.zero;
-    gx.resize(nx), gy.resize(nx), gz.resize(nx), zero.assign(nx, 0.0);
+    auto& gx = scratch.gx;
+    gx.resize(nx), scratch.zero.assign(nx, 0.0);
+    const double* zero = scratch.zero.data();
     for (int64_t k = k0; k < k1; ++k) {
         const Neighbours zn = d[2] > 1 ? neighbours(k, d[2]) : Neighbours{};
         for (int64_t kk = std::max<int64_t>(0, k - 1); kk <= std::min(d[2] - 1, k + 1); ++kk) ensure(kk);
@@ -182,13 +197,32 @@ void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1
         for (int64_t j = 0; j < d[1]; ++j) {
             const double* c = sk + size_t(j) * nx;
             const Neighbours yn = d[1] > 1 ? neighbours(j, d[1]) : Neighbours{};
-            RowNeighbours rows{c, nullptr, nullptr, nullptr, nullptr};
-            if (d[1] > 1) rows.yPlus = sk + size_t(yn.plus) * nx, rows.yMinus = sk + size_t(yn.minus) * nx;
-            if (d[2] > 1) rows.zPlus = slabAt(zn.plus) + size_t(j) * nx, rows.zMinus = slabAt(zn.minus) + size_t(j) * nx;
-            rowGradient(rows, nx, one, two, yn.central, zn.central, scratch);
-            rowDone(j, k, c, gx.data(), gy.data(), gz.data());
+            RowDifferences diffs{zero, zero, zero, zero, &unit, &unit};
+            if (d[1] > 1)
+                diffs.yPlus = sk + size_t(yn.plus) * nx, diffs.yMinus = sk + size_t(yn.minus) * nx,
+                diffs.y = yn.central ? &two[1] : &one[1];
+            if (d[2] > 1)
+                diffs.zPlus = slabAt(zn.plus) + size_t(j) * nx, diffs.zMinus = slabAt(zn.minus) + size_t(j) * nx,
+                diffs.z = zn.central ? &two[2] : &one[2];
+            gradientX(c, nx, one[0], two[0], gx.data());
+            rowDone(j, k, c, gx.data(), diffs);
         }
     }
+}
+
+/// Runs the gradient of every row of slabs [k0, k1) through rowDone(j, k, s, gx, gy, gz),
+/// each a row of dims[0] doubles; the rows of a slab in order of j.
+template <class T, class RowDone>
+void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1, RowScratch& scratch, RowDone&& rowDone)
+{
+    const size_t nx = size_t(g.dims[0]);
+    scratch.gy.resize(nx), scratch.gz.resize(nx);
+    gradientRowParts<T>(g, lo, hi, k0, k1, scratch,
+                        [&](int64_t j, int64_t k, const double* s, const double* gx, const RowDifferences& r) {
+                            differenceRows(r.yPlus, r.yMinus, nx, *r.y, scratch.gy.data());
+                            differenceRows(r.zPlus, r.zMinus, nx, *r.z, scratch.gz.data());
+                            rowDone(j, k, s, gx, scratch.gy.data(), scratch.gz.data());
+                        });
 }
 
 /// The largest |∇s|² of a row of components (gradientMax's reduction).
