@@ -15,6 +15,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <type_traits>
 
 namespace ibatm {
 
@@ -57,7 +58,8 @@ CellRangeRows::CellRangeRows(const std::array<int64_t, 3>& dims, int cell)
     mPerSlab.resize(size_t(mCells[0] * mCells[1] * dims[2]));
 }
 
-void CellRangeRows::addRow(int64_t j, int64_t k, const float* s, const float* g, Bands& bands)
+template <class V, class ToS>
+void CellRangeRows::reduceRow(int64_t j, int64_t k, const V* s, const float* g, BandsOf<V>& bands, ToS toS)
 {
     const size_t nx = size_t(mDims[0]);
     // Cells whose y spans overlap are in progress at once: at most ⌊(cell + 2)/cell⌋ + 1.
@@ -67,35 +69,58 @@ void CellRangeRows::addRow(int64_t j, int64_t k, const float* s, const float* g,
     Partial* slab = mPerSlab.data() + size_t(k * cx * mCells[1]);
     const auto [y0, y1] = cellsHolding(j, mCell, mCells[1]);
     for (int64_t y = y0; y <= y1; ++y) {
-        float* lo = bands.mRows.data() + 3 * nx * size_t(y % slots);
-        float* hi = lo + nx;
-        float* gm = hi + nx;
+        V* lo = bands.mRows.data() + 3 * nx * size_t(y % slots);
+        V* hi = lo + nx;
+        V* gm = hi + nx;  // |∇s/G|², as V = float (unused without g)
         if (j == std::max<int64_t>(0, y * mCell - 1)) {  // the first row of the cells' y span
             std::copy(s, s + nx, lo);
             std::copy(s, s + nx, hi);
-            std::copy(g, g + nx, gm);
+            if (g) std::copy(g, g + nx, gm);
+        } else if (g) {
+#pragma omp simd
+            for (size_t i = 0; i < nx; ++i) {
+                lo[i] = std::min(lo[i], s[i]);
+                hi[i] = std::max(hi[i], s[i]);
+                gm[i] = std::max(gm[i], V(g[i]));
+            }
         } else {
 #pragma omp simd
             for (size_t i = 0; i < nx; ++i) {
                 lo[i] = std::min(lo[i], s[i]);
                 hi[i] = std::max(hi[i], s[i]);
-                gm[i] = std::max(gm[i], g[i]);
             }
         }
         if (j != std::min<int64_t>(mDims[1] - 1, (y + 1) * mCell + 1)) continue;
         // The span's last row: reduce over each cell's x span.
         for (int64_t c = 0; c < cx; ++c) {
-            CellRange r = emptyCell();
             const size_t a = size_t(std::max<int64_t>(0, c * mCell - 1));
             const size_t b = size_t(std::min<int64_t>(mDims[0] - 1, (c + 1) * mCell + 1));
-            for (size_t i = a; i <= b; ++i) {
-                r.sMin = std::min(r.sMin, lo[i]);
-                r.sMax = std::max(r.sMax, hi[i]);
-                r.gMax = std::max(r.gMax, gm[i]);
+            V sMin = lo[a], sMax = hi[a];
+            float gMax = g ? float(gm[a]) : std::numeric_limits<float>::infinity();
+            for (size_t i = a + 1; i <= b; ++i) {
+                sMin = std::min(sMin, lo[i]);
+                sMax = std::max(sMax, hi[i]);
+                if (g) gMax = std::max(gMax, float(gm[i]));
             }
-            slab[size_t(c + cx * y)] = {r.sMin, r.sMax, r.gMax};
+            slab[size_t(c + cx * y)] = {toS(sMin), toS(sMax), gMax};
         }
     }
+}
+
+void CellRangeRows::addRow(int64_t j, int64_t k, const float* s, const float* g, Bands& bands)
+{
+    reduceRow(j, k, s, g, bands, [](float x) { return x; });
+}
+
+template <class T>
+void CellRangeRows::addValueRow(int64_t j, int64_t k, const T* v, double lo, double hi, BandsOf<T>& bands)
+{
+    static_assert(std::is_integral_v<T>);
+    reduceRow(j, k, v, nullptr, bands, [lo, hi](T x) {
+        double s;
+        normaliseRun(&x, 1, lo, hi, &s);
+        return float(s);
+    });
 }
 
 std::vector<CellRange> CellRangeRows::finish() const
@@ -132,6 +157,13 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
         tbb::parallel_for(tbb::blocked_range<int64_t>(0, d[2], slabGrain(grid)), [&](const tbb::blocked_range<int64_t>& r) {
             std::vector<float> s(nx), g(nx, std::numeric_limits<float>::infinity());
             CellRangeRows::Bands bands;
+            if constexpr (std::is_integral_v<T>)
+                if (!gradientMax) {
+                    CellRangeRows::BandsOf<T> native;
+                    for (int64_t k = r.begin(); k < r.end(); ++k)
+                        for (int64_t j = 0; j < d[1]; ++j) rows.addValueRow(j, k, v + size_t(j + d[1] * k) * nx, lo, hi, native);
+                    return;
+                }
             if (!gradientMax) {
                 std::vector<double> row(nx);
                 for (int64_t k = r.begin(); k < r.end(); ++k)

@@ -276,15 +276,28 @@ class CellRangeRows {
 public:
     CellRangeRows(const std::array<int64_t, 3>& dims, int cell);
     /// What addRow() keeps between the rows of a slab: the rows of the cells in
-    /// progress along y, reduced element-wise. One per task.
-    class Bands {
+    /// progress along y, reduced element-wise, of values of type V. One per task.
+    template <class V>
+    class BandsOf {
         friend class CellRangeRows;
-        std::vector<float> mRows;
+        std::vector<V> mRows;
     };
+    using Bands = BandsOf<float>;
     void addRow(int64_t j, int64_t k, const float* s, const float* g, Bands& bands);
+    /// A row of integer voxels v of a volume without gradients: the minimum and maximum
+    /// are taken on the voxels, and only each cell's pair is normalised. Normalisation is
+    /// monotonic and meets no NaN here, so these are the bits of normalising every voxel
+    /// first and passing the rows to addRow() with g = +inf.
+    template <class T>
+    void addValueRow(int64_t j, int64_t k, const T* v, double lo, double hi, BandsOf<T>& bands);
     std::vector<CellRange> finish() const;
 
 private:
+    /// addRow() on values of type V (g null: no gradients, gMax +inf), toS(V) the float s
+    /// of a cell's extreme value.
+    template <class V, class ToS>
+    void reduceRow(int64_t j, int64_t k, const V* s, const float* g, BandsOf<V>& bands, ToS toS);
+
     struct Partial {  // a CellRange without initialisers: the last row of its y span sets it
         float sMin, sMax, gMax;
     };

@@ -154,22 +154,30 @@ TEST(VoxelPasses, MatchThePlainFormulasBitForBit)
     }
 }
 
+/// How checkCellRanges() windows the values: the data's range, a window inside it (values
+/// clamped at both ends), or an empty one (hi = lo).
+enum class Window { Full, Clamping, Empty };
+
 /// MacroGrid's fine cells the plain way: every voxel of each cell and its apron, s and
 /// the magnitude of the packed layout's float components.
-void checkCellRanges(uint32_t seed, bool gradients)
+template <class T>
+void checkCellRanges(uint32_t seed, bool gradients, Window window)
 {
     std::mt19937 rng(seed);
     std::uniform_int_distribution<int> side(1, 45);
     const std::array<int64_t, 3> dims{side(rng), side(rng), side(rng)};
-    const RawGrid g = randomGrid<uint16_t>(rng, dims, {1, 0.5, 1.5}, false);
+    const RawGrid g = randomGrid<T>(rng, dims, {1, 0.5, 1.5}, false);
     const ValueRange range = scanValueRange(g);
-    const double gMax = gradientMax(g, range.min, range.max);
+    const double span = range.max - range.min;
+    const double wLo = window == Window::Full ? range.min : range.min + 0.3 * span;
+    const double wHi = window == Window::Full ? range.max : window == Window::Empty ? wLo : range.min + 0.6 * span;
+    const double gMax = gradientMax(g, wLo, wHi);
     const auto strides = packedStridesFor(dims);
     std::vector<float> packed(4 * size_t(strides[2] * (dims[2] - 1) + strides[1] * (dims[1] - 1) + dims[0] + 1));
     std::vector<CellRange> fromPack;
-    packValueGradients(g, range.min, range.max, gMax, strides, packed.data(), &fromPack);
+    packValueGradients(g, wLo, wHi, gMax, strides, packed.data(), &fromPack);
     const int cell = 8;
-    const auto ranges = cellRanges(g, range.min, range.max, gradients ? std::optional<double>(gMax) : std::nullopt, cell);
+    const auto ranges = cellRanges(g, wLo, wHi, gradients ? std::optional<double>(gMax) : std::nullopt, cell);
     ASSERT_EQ(fromPack.size(), ranges.size());
     if (gradients)  // the packing pass gives the cells of the layout it writes
         for (size_t c = 0; c < ranges.size(); ++c) {
@@ -209,9 +217,24 @@ void checkCellRanges(uint32_t seed, bool gradients)
 TEST(VoxelPasses, CellRangesAreThoseOfEveryVoxelOfTheCell)
 {
     for (uint32_t seed = 1; seed <= 10; ++seed) {
-        checkCellRanges(seed, true);
-        checkCellRanges(seed + 50, false);
+        checkCellRanges<uint16_t>(seed, true, Window::Full);
+        checkCellRanges<uint16_t>(seed + 50, false, Window::Full);
     }
+}
+
+// Without gradients, integer voxels take their own path (the cell's extremes are
+// normalised, not every voxel): every type and window, against the same plain cells.
+TEST(VoxelPasses, CellRangesWithoutGradientsForEveryTypeAndWindow)
+{
+    for (const Window w : {Window::Full, Window::Clamping, Window::Empty})
+        for (uint32_t seed = 100; seed < 104; ++seed) {
+            SCOPED_TRACE("window " + std::to_string(int(w)));
+            checkCellRanges<uint8_t>(seed, false, w);
+            checkCellRanges<uint16_t>(seed, false, w);
+            checkCellRanges<int16_t>(seed, false, w);
+            checkCellRanges<float>(seed, false, w);
+            checkCellRanges<uint16_t>(seed, true, w);
+        }
 }
 
 TEST(VoxelPasses, ALargeLayoutIsStreamedWithTheSameRecords)
