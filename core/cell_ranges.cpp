@@ -55,7 +55,7 @@ CellRangeRows::CellRangeRows(const std::array<int64_t, 3>& dims, int cell)
     : mDims(dims), mCell(cell)
 {
     for (int a = 0; a < 3; ++a) mCells[size_t(a)] = cellCount(dims[size_t(a)], cell);
-    mPerSlab.resize(size_t(mCells[0] * mCells[1] * dims[2]));
+    mOut.assign(size_t(mCells[0] * mCells[1] * mCells[2]), emptyCell());
 }
 
 template <class V, class ToS>
@@ -66,8 +66,12 @@ void CellRangeRows::reduceRow(int64_t j, int64_t k, const V* s, const float* g, 
     const int64_t slots = (mCell + 2) / mCell + 1;
     bands.mRows.resize(3 * nx * size_t(slots));
     const int64_t cx = mCells[0];
-    Partial* slab = mPerSlab.data() + size_t(k * cx * mCells[1]);
+    const size_t layer = size_t(cx * mCells[1]);
     const auto [y0, y1] = cellsHolding(j, mCell, mCells[1]);
+    const auto [z0, z1] = cellsHolding(k, mCell, mCells[2]);
+    if (bands.mLayers.empty()) bands.mFirstLayer = z0;
+    if (bands.mLayers.size() < size_t(z1 - bands.mFirstLayer + 1) * layer)
+        bands.mLayers.resize(size_t(z1 - bands.mFirstLayer + 1) * layer, emptyCell());
     for (int64_t y = y0; y <= y1; ++y) {
         V* lo = bands.mRows.data() + 3 * nx * size_t(y % slots);
         V* hi = lo + nx;
@@ -102,7 +106,8 @@ void CellRangeRows::reduceRow(int64_t j, int64_t k, const V* s, const float* g, 
                 sMax = std::max(sMax, hi[i]);
                 if (g) gMax = std::max(gMax, float(gm[i]));
             }
-            slab[size_t(c + cx * y)] = {toS(sMin), toS(sMax), gMax};
+            const CellRange r{toS(sMin), toS(sMax), gMax};
+            for (int64_t z = z0; z <= z1; ++z) merge(bands.mLayers[size_t(z - bands.mFirstLayer) * layer + size_t(c + cx * y)], r);
         }
     }
 }
@@ -123,22 +128,26 @@ void CellRangeRows::addValueRow(int64_t j, int64_t k, const T* v, double lo, dou
     });
 }
 
-std::vector<CellRange> CellRangeRows::finish() const
+template <class V>
+void CellRangeRows::flush(BandsOf<V>& bands)
 {
-    const size_t column = size_t(mCells[0] * mCells[1]);
-    std::vector<CellRange> out(column * size_t(mCells[2]), emptyCell());
-    tbb::parallel_for(int64_t(0), mCells[2], [&](int64_t c) {
-        const int64_t k0 = std::max<int64_t>(0, c * mCell - 1), k1 = std::min<int64_t>(mDims[2] - 1, (c + 1) * mCell + 1);
-        CellRange* cells = out.data() + size_t(c) * column;
-        for (int64_t k = k0; k <= k1; ++k) {
-            const Partial* slab = mPerSlab.data() + size_t(k) * column;
-            for (size_t i = 0; i < column; ++i) merge(cells[i], slab[i]);
-        }
-        // The rows gave |∇s/G|²: the root of the largest is the largest root (the root is
-        // monotonic and correctly rounded), one root per cell instead of per voxel.
-        for (size_t i = 0; i < column; ++i) cells[i].gMax = std::sqrt(cells[i].gMax);
+    const size_t layer = size_t(mCells[0] * mCells[1]);
+    const std::lock_guard<std::mutex> lock(mMerge);
+    CellRange* out = mOut.data() + size_t(bands.mFirstLayer) * layer;
+    for (size_t i = 0; i < bands.mLayers.size(); ++i) merge(out[i], bands.mLayers[i]);
+    bands.mLayers.clear();
+}
+
+template void CellRangeRows::flush(BandsOf<float>&);  // for the packing pass
+
+std::vector<CellRange> CellRangeRows::finish()
+{
+    // The rows gave |∇s/G|²: the root of the largest is the largest root (the root is
+    // monotonic and correctly rounded), one root per cell instead of per voxel.
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, mOut.size()), [&](const tbb::blocked_range<size_t>& r) {
+        for (size_t i = r.begin(); i < r.end(); ++i) mOut[i].gMax = std::sqrt(mOut[i].gMax);
     });
-    return out;
+    return std::move(mOut);
 }
 
 }  // namespace voxel_rows
@@ -162,6 +171,7 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
                     CellRangeRows::BandsOf<T> native;
                     for (int64_t k = r.begin(); k < r.end(); ++k)
                         for (int64_t j = 0; j < d[1]; ++j) rows.addValueRow(j, k, v + size_t(j + d[1] * k) * nx, lo, hi, native);
+                    rows.flush(native);
                     return;
                 }
             if (!gradientMax) {
@@ -172,6 +182,7 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
                         for (size_t i = 0; i < nx; ++i) s[i] = float(row[i]);
                         rows.addRow(j, k, s.data(), g.data(), bands);
                     }
+                rows.flush(bands);
                 return;
             }
             // The packed layout's components, and the squared magnitude the skipping bounds use.
@@ -198,6 +209,7 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
                     }
                     rows.addRow(j, k, s.data(), g.data(), bands);
                 });
+            rows.flush(bands);
         });
     });
     return rows.finish();

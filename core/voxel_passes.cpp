@@ -290,6 +290,7 @@ void packValueGradients(const RawGrid& grid, double lo, double hi, double gMax,
                                     if (rows) rows->addRow(j, k, sRow.data(), gRow.data(), bands);
                                     if (consumed && j + 1 == d[1]) consumed->outputDone(k);
                                 });
+            if (rows) rows->flush(bands);
 #if defined(__AVX__)
             if (stream) _mm_sfence();  // the streamed records are visible before the task ends
 #endif

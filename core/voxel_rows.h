@@ -17,6 +17,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <limits>
+#include <mutex>
 #include <type_traits>
 #include <vector>
 
@@ -271,16 +272,19 @@ inline int64_t slabGrain(const RawGrid& g)
 /// MacroGrid's fine cells (cellRanges()) built from rows of float s and |∇s/G|² as a pass
 /// produces them (finish() takes the roots): addRow() is safe from several threads for
 /// different slabs k, each slab's rows from one thread in order of j (as gradientRows()
-/// gives them).
+/// gives them), each task with its own bands, flushed once its last row is in.
 class CellRangeRows {
 public:
     CellRangeRows(const std::array<int64_t, 3>& dims, int cell);
-    /// What addRow() keeps between the rows of a slab: the rows of the cells in
-    /// progress along y, reduced element-wise, of values of type V. One per task.
+    /// What a task keeps: the rows of the cells in progress along y, reduced
+    /// element-wise, of values of type V; and the cells of the layers (along z) its
+    /// slabs reach, until flush().
     template <class V>
     class BandsOf {
         friend class CellRangeRows;
         std::vector<V> mRows;
+        std::vector<CellRange> mLayers;  // layers mFirstLayer, mFirstLayer + 1, … of cx × cy cells
+        int64_t mFirstLayer = 0;
     };
     using Bands = BandsOf<float>;
     void addRow(int64_t j, int64_t k, const float* s, const float* g, Bands& bands);
@@ -290,7 +294,11 @@ public:
     /// first and passing the rows to addRow() with g = +inf.
     template <class T>
     void addValueRow(int64_t j, int64_t k, const T* v, double lo, double hi, BandsOf<T>& bands);
-    std::vector<CellRange> finish() const;
+    /// Merges a task's cells into the grid's (from any thread), once its last row is in.
+    template <class V>
+    void flush(BandsOf<V>& bands);
+    /// The cells, once every task has flushed.
+    std::vector<CellRange> finish();
 
 private:
     /// addRow() on values of type V (g null: no gradients, gMax +inf), toS(V) the float s
@@ -298,15 +306,13 @@ private:
     template <class V, class ToS>
     void reduceRow(int64_t j, int64_t k, const V* s, const float* g, BandsOf<V>& bands, ToS toS);
 
-    struct Partial {  // a CellRange without initialisers: the last row of its y span sets it
-        float sMin, sMax, gMax;
-    };
     std::array<int64_t, 3> mDims, mCells{};
     int mCell;
-    /// Per slab k, per cell column (cx, cy); uninitialised until the last row of the
-    /// cell's y span, so its pages (200 MB at 1024³) are first touched by the threads of
-    /// the pass.
-    std::vector<Partial, HugePageAllocator<Partial>> mPerSlab;
+    /// Every cell, |∇s/G|² in gMax until finish(). A layer's slabs may come from two
+    /// tasks, so tasks merge into it (under mMerge) rather than owning it: 25 MB at
+    /// 1024³, where a partial per slab took 200 MB of fresh pages.
+    std::vector<CellRange> mOut;
+    std::mutex mMerge;
 };
 
 }  // namespace ibatm::voxel_rows
