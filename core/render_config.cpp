@@ -264,8 +264,8 @@ OutputSettings parseOutputSettings(ParamDict& root)
     return out;
 }
 
-RenderJob loadRenderJob(YAML::Node root, std::shared_ptr<const ConfigOrigin> origin,
-                        const std::string& baseDir, const MeasureRegistry& registry)
+RenderJob loadRenderJob(YAML::Node root, std::shared_ptr<const ConfigOrigin> origin, const std::string& baseDir,
+                        const MeasureRegistry& registry, SourceChecksum checksum)
 {
     RenderJob job;
     job.configPath = origin->file;
@@ -280,7 +280,7 @@ RenderJob loadRenderJob(YAML::Node root, std::shared_ptr<const ConfigOrigin> ori
     dict.checkUnused({"volume"});  // report typos before a possibly long load
     ParamDict& vol = dict.child("volume");
     const auto start = std::chrono::steady_clock::now();
-    job.volume = loadVolume(vol, baseDir);
+    job.volume = loadVolume(vol, baseDir, checksum);
     job.loadMs = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
     dict.checkUnused();
     job.resolved = dict.resolved();

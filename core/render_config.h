@@ -51,8 +51,9 @@ OutputSettings parseOutputSettings(ParamDict& root);
 RenderJob loadRenderJob(const std::string& path, const std::vector<std::string>& overrides,
                         const MeasureRegistry& registry);
 
-/// The same from an in-memory YAML root (tests, experiments); `baseDir` anchors paths.
-RenderJob loadRenderJob(YAML::Node root, std::shared_ptr<const ConfigOrigin> origin,
-                        const std::string& baseDir, const MeasureRegistry& registry);
+/// The same from an in-memory YAML root (tests, experiments); `baseDir` anchors paths,
+/// `checksum` is loadVolume()'s.
+RenderJob loadRenderJob(YAML::Node root, std::shared_ptr<const ConfigOrigin> origin, const std::string& baseDir,
+                        const MeasureRegistry& registry, SourceChecksum checksum = SourceChecksum::Compute);
 
 }  // namespace ibatm

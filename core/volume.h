@@ -238,10 +238,16 @@ private:
 /// nullopt when the text is none of these or not at least one byte.
 std::optional<uint64_t> parseMemorySize(const std::string& text, uint64_t physical);
 
+/// Whether loadVolume() digests the source files into VolumeStats::checksum: the
+/// provenance of `ibatm run` and Python needs it; `ibatm render` records none and skips
+/// the read (2 GiB of voxels take ~0.15 s to digest).
+enum class SourceChecksum { Compute, Skip };
+
 /// Loads the volume described by the `volume` map of a render config (SPEC §8):
 /// a file (`path`: .raw, .nrrd/.nhdr, .vdb) or a built-in `generator`.
 /// Relative paths are relative to `baseDir` (the config file's folder).
 /// @throw ConfigError for bad keys/values, IoError for files that do not match.
-Volume loadVolume(ParamDict& volumeConfig, const std::string& baseDir);
+Volume loadVolume(ParamDict& volumeConfig, const std::string& baseDir,
+                  SourceChecksum checksum = SourceChecksum::Compute);
 
 }  // namespace ibatm

@@ -211,7 +211,7 @@ void requireGeneratedFits(ParamDict& v)
 
 }  // namespace
 
-Volume loadVolume(ParamDict& v, const std::string& baseDir)
+Volume loadVolume(ParamDict& v, const std::string& baseDir, SourceChecksum digest)
 {
     // --- which source --------------------------------------------------------------
     const bool hasPath = v.has("path"), hasGenerator = v.has("generator");
@@ -254,7 +254,8 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
         if (!v.has("grid")) v.resolved()["grid"] = vol.vdb->gridName();
         const VolumeGeometry& g = vol.vdb->geometry();
         vol.vdb->setWorld(spacing.value_or(g.spacing), origin.value_or(g.origin));
-        vol.vdb->setSource(path + " grid " + vol.vdb->gridName(), checksumFiles({path}));
+        vol.vdb->setSource(path + " grid " + vol.vdb->gridName(),
+                           digest == SourceChecksum::Compute ? checksumFiles({path}) : std::string());
     } else {
         RawGrid grid;
         std::string source = path, checksum;
@@ -281,7 +282,7 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
             // rendered 2.5× slower than owned huge pages (results/bench/memory.md).
             grid = readRawFile(path, layout, FileAccess::Read);
             // Bytes in the file's order are the file's tail: digest them where they lie.
-            if (isHostOrder(voxelTypeSize(layout.type), layout.bigEndian))
+            if (digest == SourceChecksum::Compute && isHostOrder(voxelTypeSize(layout.type), layout.bigEndian))
                 checksum = checksumFileWithTail(path, grid.data.data(), grid.data.size());
         } else {
             NrrdVolume nrrd = readNrrd(path, FileAccess::Read);
@@ -293,7 +294,7 @@ Volume loadVolume(ParamDict& v, const std::string& baseDir)
         if (origin) grid.origin = *origin;
         vol.dense = std::make_shared<DenseField>(std::make_shared<const RawGrid>(std::move(grid)), window);
         vol.dense->setGradientPolicy(readGradientPolicy(v));
-        if (checksum.empty() && !files.empty()) checksum = checksumFiles(files);
+        if (digest == SourceChecksum::Compute && checksum.empty() && !files.empty()) checksum = checksumFiles(files);
         vol.dense->setSource(source, checksum);
     }
 

@@ -164,7 +164,8 @@ RenderJob loadRenderJob(const std::string& path, const std::vector<std::string>&
     for (const auto& o : overrides) applyOverride(root, o, *origin);
     resolveDataVolumePath(root, *origin, dataRootOption, path, "--data-root DIR");
     const std::string base = std::filesystem::path(path).parent_path().string();
-    return loadRenderJob(root, origin, base.empty() ? "." : base, registry);
+    // A single render writes no provenance: its volume's files need no digest.
+    return loadRenderJob(root, origin, base.empty() ? "." : base, registry, SourceChecksum::Skip);
 }
 
 /// The image must be finite: a NaN here is a bug, never something to write.

@@ -27,12 +27,12 @@ constexpr double kValueTolerance = 1e-7;
 class VolumeLoaderTest : public ::testing::Test {
 protected:
     /// Loads `yaml` as the `volume` map of a config in mDir.
-    Volume load(const std::string& yaml)
+    Volume load(const std::string& yaml, SourceChecksum checksum = SourceChecksum::Compute)
     {
         mRoot = std::make_unique<ParamDict>(YAML::Load("volume: " + yaml),
                                             std::make_shared<ConfigOrigin>(ConfigOrigin{"cfg.yaml", {}}));
         ParamDict& v = mRoot->child("volume");
-        Volume vol = loadVolume(v, mDir.path().string());
+        Volume vol = loadVolume(v, mDir.path().string(), checksum);
         mRoot->checkUnused();
         return vol;
     }
@@ -62,6 +62,20 @@ TEST_F(VolumeLoaderTest, RawFileWithAllKeys)
     EXPECT_EQ(st.voxels, 4u);
     EXPECT_TRUE(contains(st.source, "v.raw")) << st.source;
     EXPECT_EQ(st.checksum.size(), std::string("xxh3:").size() + 16);
+}
+
+TEST_F(VolumeLoaderTest, AVolumeLoadedWithoutItsChecksumHasNoneAndTheSameVoxels)
+{
+    mDir.write("v.raw", encode(std::vector<uint16_t>{0, 100, 200, 400}, false));
+    mDir.writeText("n.nhdr", "NRRD0004\ntype: uint16\ndimension: 3\nsizes: 2 2 1\nencoding: raw\n"
+                             "endian: little\ndata file: v.raw\n");
+    for (const std::string yaml : {"{path: v.raw, dims: [2, 2, 1], type: uint16}", "{path: n.nhdr}"}) {
+        SCOPED_TRACE(yaml);
+        const Volume with = load(yaml), without = load(yaml, SourceChecksum::Skip);
+        EXPECT_FALSE(with.stats().checksum.empty());
+        EXPECT_TRUE(without.stats().checksum.empty());
+        EXPECT_EQ(floats(with.dense->normalisedValues()), floats(without.dense->normalisedValues()));
+    }
 }
 
 TEST_F(VolumeLoaderTest, ChecksumIsXxh3OfTheFileBytes)
