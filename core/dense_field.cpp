@@ -99,6 +99,7 @@ GradientLayout DenseField::chooseGradientLayout() const
     }
     const uint64_t budget = mPolicy.budgetBytes ? mPolicy.budgetBytes : defaultMemoryBudget();
     const uint64_t packed = mValueGradients.empty() ? packedBytesFor(mGeom.dims) : 0;
+    if (mPolicy.rendersOnce && packed > kOneRenderPackedBytes) return GradientLayout::Stencil;
     return volumeBytes() + packed <= budget ? GradientLayout::Packed : GradientLayout::Stencil;
 }
 

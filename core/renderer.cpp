@@ -133,6 +133,11 @@ RenderResult renderOnce(Volume&& volume, const RenderSettings& settings)
     // With g, the fast path samples s from the packed records too, never the native voxels.
     const bool recordsOnly = settings.precision == Precision::Float && (requiredInputs(settings) & kNeedGradient);
     Volume last = std::move(volume);
+    if (last.dense) {
+        GradientPolicy policy = last.dense->gradientPolicy();
+        policy.rendersOnce = true;
+        last.dense->setGradientPolicy(policy);
+    }
     return renderWith(last, settings, recordsOnly ? NativeVoxels::Release : NativeVoxels::Keep);
 }
 

@@ -39,7 +39,10 @@ RenderResult render(Volume& volume, const RenderSettings& settings);
 /// render() of a volume that is not rendered again (`ibatm render`): where the render
 /// samples only the packed records, the native voxels are freed while they are packed
 /// (DenseField::computeGradients with NativeVoxels::Release), so the two never take their
-/// full size together. The same image and stats as render() but for `volumeBytes`.
+/// full size together; and under `gradients: auto`, records past kOneRenderPackedBytes
+/// are not written at all (GradientPolicy::rendersOnce: the stencil layout, whose images
+/// agree with the packed layout's to 1e-5). Otherwise the same image and stats as
+/// render() but for `volumeBytes`.
 RenderResult renderOnce(Volume&& volume, const RenderSettings& settings);
 
 /// The fast path: float, segment-wise measures, tiles over every core. Expects what

@@ -97,12 +97,21 @@ enum class GradientLayout {
 const char* gradientLayoutName(GradientLayout layout);  ///< "packed", "stencil"
 
 /// How DenseField::computeGradients() picks the layout: forced, or packed when the volume
-/// and its packed records fit in the memory budget (bytes), else stencil.
+/// and its packed records fit in the memory budget (bytes), else stencil; and, for a
+/// volume rendered once (renderOnce()), stencil where the records would pass
+/// kOneRenderPackedBytes.
 struct GradientPolicy {
     enum class Choice { Auto, Packed, Stencil };
     Choice choice = Choice::Auto;
     uint64_t budgetBytes = 0;  ///< 0: defaultMemoryBudget() (core/memory_limit.h)
+    bool rendersOnce = false;
 };
+
+/// Packed records larger than this do not pay for themselves in one render: writing
+/// them into fresh memory costs more than the stencil's dearer samples save (a 384³ or
+/// 512³ volume's whole `ibatm render` took half as long with the stencil,
+/// results/bench/first_image.md). Every volume of ../shared/data is below it.
+inline constexpr uint64_t kOneRenderPackedBytes = uint64_t(512) << 20;
 
 /// Whether DenseField::computeGradients() may free the native voxels once the packed
 /// records hold everything a float render samples.

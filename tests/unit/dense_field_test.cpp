@@ -104,6 +104,31 @@ TEST(DenseFieldTest, GradientMatchesNumpyOnRandomGrids)
     checkGradients({70, 66, 3}, {1, 1, 1}, 7);  // padded rows and slabs
 }
 
+TEST(DenseFieldTest, AVolumeRenderedOnceSkipsPackedRecordsPastTheirLimit)
+{
+    // Zero-filled uint8 grids: a 300³ volume's records stay under kOneRenderPackedBytes,
+    // a 340³ volume's pass it.
+    auto field = [](int64_t n, GradientPolicy policy) {
+        auto g = std::make_shared<RawGrid>();
+        g->dims = {n, n, n};
+        g->type = VoxelType::UInt8;
+        g->data.resize(size_t(n * n * n));
+        DenseField f(g, std::nullopt);
+        policy.budgetBytes = uint64_t(64) << 30;  // the budget allows either
+        f.setGradientPolicy(policy);
+        return f.chooseGradientLayout();
+    };
+    ASSERT_LT(DenseField::packedBytesFor({300, 300, 300}), kOneRenderPackedBytes);
+    ASSERT_GT(DenseField::packedBytesFor({340, 340, 340}), kOneRenderPackedBytes);
+    GradientPolicy automatic, once, packedOnce;
+    once.rendersOnce = packedOnce.rendersOnce = true;
+    packedOnce.choice = GradientPolicy::Choice::Packed;
+    EXPECT_EQ(field(340, automatic), GradientLayout::Packed);
+    EXPECT_EQ(field(300, once), GradientLayout::Packed);
+    EXPECT_EQ(field(340, once), GradientLayout::Stencil);
+    EXPECT_EQ(field(340, packedOnce), GradientLayout::Packed);  // asked for: kept
+}
+
 TEST(DenseFieldTest, PackedStridesSpreadRowsAndSlabsOverCacheSets)
 {
     // Short rows and small slabs stay unpadded.

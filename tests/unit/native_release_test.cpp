@@ -117,5 +117,38 @@ TEST(NativeRelease, RenderOnceGivesRenderBits)
     }
 }
 
+TEST(NativeRelease, RenderOnceOfAVolumeWithLargeRecordsTakesTheStencil)
+{
+    // A 340³ uint8 volume's packed records would pass kOneRenderPackedBytes: renderOnce()
+    // gives the image of the stencil layout, bit for bit, and says so.
+    auto volume = [](GradientPolicy::Choice choice) {
+        auto g = std::make_shared<RawGrid>();
+        const int64_t n = 340;
+        g->dims = {n, n, n};
+        g->type = VoxelType::UInt8;
+        g->data.resize(size_t(n * n * n));
+        std::byte* v = g->data.data();
+        for (int64_t k = 0; k < n; ++k)
+            for (int64_t j = 0; j < n; ++j)
+                for (int64_t i = 0; i < n; ++i) v[size_t(i + n * (j + n * k))] = std::byte((i + 2 * j + 3 * k) / 8 % 256);
+        Volume vol;
+        vol.dense = std::make_shared<DenseField>(g, std::nullopt);
+        GradientPolicy policy;
+        policy.choice = choice;
+        policy.budgetBytes = uint64_t(64) << 30;
+        vol.dense->setGradientPolicy(policy);
+        return vol;
+    };
+    RenderSettings settings = test::axisSettings(Mode::Ibatm, {{"max_intensity", 1.0}, {"max_gradient", 1.0}}, 0);
+    settings.camera.width = settings.camera.height = 16;
+    settings.transfer.opacityScale = 0.05;
+    Volume stencil = volume(GradientPolicy::Choice::Stencil);
+    const RenderResult a = render(stencil, settings);
+    const RenderResult b = renderOnce(volume(GradientPolicy::Choice::Auto), settings);
+    EXPECT_EQ(b.stats.gradientLayout, "stencil");
+    ASSERT_EQ(a.image.pixels.size(), b.image.pixels.size());
+    EXPECT_EQ(std::memcmp(a.image.pixels.data(), b.image.pixels.data(), a.image.pixels.size() * sizeof(float)), 0);
+}
+
 }  // namespace
 }  // namespace ibatm
