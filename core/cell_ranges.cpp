@@ -2,10 +2,11 @@
 /// @brief MacroGrid's fine cells from the native voxels (core/voxel_passes.h, cellRanges).
 ///
 /// Rows are reduced element-wise over each cell's y span as they come, then over each
-/// cell's x span into the cell columns of their slab; then each cell gathers the slabs of
-/// its z span. So every voxel is read once, where visiting every cell with its apron
-/// reads it about twice. (The order of the reductions does not change their bits: no NaN
-/// reaches them, and s is never −0.)
+/// cell's x span into the one or two cell layers (along z) their slab belongs to, which
+/// each task keeps for the slabs it walks and merges into the grid at its end. So every
+/// voxel is read once, where visiting every cell with its apron reads it about twice.
+/// (The order of the reductions does not change their bits: no NaN reaches them, and s
+/// is never −0.)
 #include "core/voxel_passes.h"
 #include "core/voxel_rows.h"
 
