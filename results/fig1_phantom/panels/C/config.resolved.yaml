@@ -1,4 +1,4 @@
-# C of panels, config hash fnv1a64:571117ec5c6d84c6
+# C of panels, config hash fnv1a64:b49b56e3d6738fea
 volume:
   generator: head_phantom
   window: [0.25, 1]

@@ -1,4 +1,4 @@
-# reference+A of panels, config hash fnv1a64:c53379126ae165b5
+# reference+A of panels, config hash fnv1a64:f1b2ece7a5c41205
 volume:
   generator: head_phantom
   window: [0, 1]

@@ -1,4 +1,4 @@
-# reference+C of panels, config hash fnv1a64:5ae0bd78a062bc59
+# reference+C of panels, config hash fnv1a64:7ace192cedfb9f11
 volume:
   generator: head_phantom
   window: [0, 1]

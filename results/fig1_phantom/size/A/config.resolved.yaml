@@ -1,4 +1,4 @@
-# A of size, config hash fnv1a64:469c748ec59a599d
+# A of size, config hash fnv1a64:496fe4964ae8bacd
 volume:
   generator: head_phantom
   window: [0.25, 1]

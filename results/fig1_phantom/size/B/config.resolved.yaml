@@ -1,4 +1,4 @@
-# B of size, config hash fnv1a64:d62ac52330e6b0a6
+# B of size, config hash fnv1a64:ba90eba36a5f9f4a
 volume:
   generator: head_phantom
   window: [0.25, 1]

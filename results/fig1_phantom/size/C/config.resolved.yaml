@@ -1,4 +1,4 @@
-# C of size, config hash fnv1a64:713f53fa442f4256
+# C of size, config hash fnv1a64:160b01ce458919da
 volume:
   generator: head_phantom
   window: [0.25, 1]

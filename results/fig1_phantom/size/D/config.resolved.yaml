@@ -1,4 +1,4 @@
-# D of size, config hash fnv1a64:6fdb859529725f6b
+# D of size, config hash fnv1a64:831b5aba168b64cf
 volume:
   generator: head_phantom
   window: [0.25, 1]

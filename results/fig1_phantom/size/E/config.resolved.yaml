@@ -1,4 +1,4 @@
-# E of size, config hash fnv1a64:ee45f8a2f570441c
+# E of size, config hash fnv1a64:b41c8bd0f8fdfac4
 volume:
   generator: head_phantom
   window: [0.25, 1]

@@ -1,4 +1,4 @@
-# reference+D of size, config hash fnv1a64:a205802f6261c64b
+# reference+D of size, config hash fnv1a64:846cc418408e1baf
 volume:
   generator: head_phantom
   window: [0.25, 1]

@@ -1,4 +1,4 @@
-# A of step, config hash fnv1a64:38237e15dd2c98a9
+# A of step, config hash fnv1a64:4af4dddc44d00741
 volume:
   generator: head_phantom
   window: [0.25, 1]

@@ -1,4 +1,4 @@
-# B of step, config hash fnv1a64:d617a65dd7481916
+# B of step, config hash fnv1a64:dacb38fb48df771a
 volume:
   generator: head_phantom
   window: [0.25, 1]

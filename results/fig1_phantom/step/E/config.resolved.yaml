@@ -1,4 +1,4 @@
-# E of step, config hash fnv1a64:4bb24ca94dc414d8
+# E of step, config hash fnv1a64:076f3b3c43f354f8
 volume:
   generator: head_phantom
   window: [0.25, 1]

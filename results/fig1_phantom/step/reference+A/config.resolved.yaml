@@ -1,4 +1,4 @@
-# reference+A of step, config hash fnv1a64:036f89f431f13e9a
+# reference+A of step, config hash fnv1a64:0ba4b42d6880d026
 volume:
   generator: head_phantom
   window: [0.25, 1]

@@ -1,4 +1,4 @@
-# reference+B of step, config hash fnv1a64:e2f79e570f5c2125
+# reference+B of step, config hash fnv1a64:409813ea41c03bd5
 volume:
   generator: head_phantom
   window: [0.25, 1]

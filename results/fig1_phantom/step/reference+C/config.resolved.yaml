@@ -1,4 +1,4 @@
-# reference+C of step, config hash fnv1a64:72c7d29384c375a1
+# reference+C of step, config hash fnv1a64:4811285396883d19
 volume:
   generator: head_phantom
   window: [0.25, 1]

@@ -1,4 +1,4 @@
-# reference+D of step, config hash fnv1a64:08ae0f34d93dd0cc
+# reference+D of step, config hash fnv1a64:d8e53665b6b48e14
 volume:
   generator: head_phantom
   window: [0.25, 1]

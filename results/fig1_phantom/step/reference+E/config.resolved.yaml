@@ -1,4 +1,4 @@
-# reference+E of step, config hash fnv1a64:28968ce115109635
+# reference+E of step, config hash fnv1a64:551600b64ff34285
 volume:
   generator: head_phantom
   window: [0.25, 1]
