@@ -131,28 +131,6 @@ struct RowScratch {
 };
 using RowScratchPerThread = tbb::enumerable_thread_specific<RowScratch>;
 
-/// The normalised rows one row's gradient differences: the row, and its neighbours along
-/// y and z (null where that axis has one voxel).
-struct RowNeighbours {
-    const double *c, *yPlus, *yMinus, *zPlus, *zMinus;
-};
-
-/// ∇s of one row into scratch.gx, gy, gz (sized nx): x from the row, y and z from its
-/// neighbours (central or one-sided as `yCentral`, `zCentral` say), 0 along a one-voxel axis.
-inline void rowGradient(const RowNeighbours& r, size_t nx, const Divisor* one, const Divisor* two, bool yCentral,
-                        bool zCentral, RowScratch& scratch)
-{
-    gradientX(r.c, nx, one[0], two[0], scratch.gx.data());
-    if (r.yPlus)
-        differenceRows(r.yPlus, r.yMinus, nx, yCentral ? two[1] : one[1], scratch.gy.data());
-    else
-        std::copy(scratch.zero.begin(), scratch.zero.end(), scratch.gy.begin());
-    if (r.zPlus)
-        differenceRows(r.zPlus, r.zMinus, nx, zCentral ? two[2] : one[2], scratch.gz.data());
-    else
-        std::copy(scratch.zero.begin(), scratch.zero.end(), scratch.gz.begin());
-}
-
 /// The differences along y and z that make one row's ∇s, for a caller that fuses them
 /// with what it does next: component y is (yPlus − yMinus) over `y`, z likewise; along a
 /// one-voxel axis both rows are the zero row (0 − 0 = +0, as a copy of zeros gives).
@@ -164,6 +142,40 @@ struct RowDifferences {
 /// differenceRows()'s arithmetic on one element.
 inline double difference(double a, double b, const Divisor& d) { return d.exact ? (a - b) * d.inv : (a - b) / d.d; }
 
+/// SPEC §2's divisors along each axis: h one-sided, 2h central (and 1 for the zero rows).
+struct AxisDivisors {
+    explicit AxisDivisors(const std::array<double, 3>& h)
+        : one{Divisor(h[0]), Divisor(h[1]), Divisor(h[2])}, two{Divisor(2 * h[0]), Divisor(2 * h[1]), Divisor(2 * h[2])}
+    {
+    }
+    Divisor one[3], two[3], unit{1.0};
+};
+
+/// Row (j, k)'s differences along y and z: rowAt(jj, kk) gives the normalised row
+/// (jj, kk) (called once for each row used, never for the row itself), `zero` a row of zeros.
+template <class RowAt>
+RowDifferences rowDifferences(const std::array<int64_t, 3>& d, int64_t j, int64_t k, const AxisDivisors& div,
+                              const double* zero, RowAt&& rowAt)
+{
+    RowDifferences r{zero, zero, zero, zero, &div.unit, &div.unit};
+    if (d[1] > 1) {
+        const Neighbours n = neighbours(j, d[1]);
+        r.yPlus = rowAt(n.plus, k), r.yMinus = rowAt(n.minus, k), r.y = n.central ? &div.two[1] : &div.one[1];
+    }
+    if (d[2] > 1) {
+        const Neighbours n = neighbours(k, d[2]);
+        r.zPlus = rowAt(j, n.plus), r.zMinus = rowAt(j, n.minus), r.z = n.central ? &div.two[2] : &div.one[2];
+    }
+    return r;
+}
+
+/// The y and z components of a row's ∇s into scratch.gy and gz (sized nx).
+inline void differencesYZ(const RowDifferences& r, size_t nx, RowScratch& scratch)
+{
+    differenceRows(r.yPlus, r.yMinus, nx, *r.y, scratch.gy.data());
+    differenceRows(r.zPlus, r.zMinus, nx, *r.z, scratch.gz.data());
+}
+
 /// Walks every row of slabs [k0, k1) as rowDone(j, k, s, gx, diffs): the row's normalised
 /// values and ∇s along x (dims[0] doubles each) and what its y and z components are made
 /// of; the rows of a slab in order of j.
@@ -173,9 +185,7 @@ void gradientRowParts(const RawGrid& g, double lo, double hi, int64_t k0, int64_
 {
     const auto d = g.dims;
     const size_t nx = size_t(d[0]), slab = size_t(d[0] * d[1]);
-    const Divisor one[3] = {Divisor(g.spacing[0]), Divisor(g.spacing[1]), Divisor(g.spacing[2])};
-    const Divisor two[3] = {Divisor(2.0 * g.spacing[0]), Divisor(2.0 * g.spacing[1]), Divisor(2.0 * g.spacing[2])};
-    const Divisor unit(1.0);
+    const AxisDivisors div(g.spacing);
     const T* v = typedData<T>(g);
 
     // A ring of normalised slabs: slab k lives at ring[k % 3] (k − 1, k, k + 1 never collide).
@@ -190,23 +200,13 @@ void gradientRowParts(const RawGrid& g, double lo, double hi, int64_t k0, int64_
     };
     auto& gx = scratch.gx;
     gx.resize(nx), scratch.zero.assign(nx, 0.0);
-    const double* zero = scratch.zero.data();
+    auto rowAt = [&](int64_t jj, int64_t kk) -> const double* { return slabAt(kk) + size_t(jj) * nx; };
     for (int64_t k = k0; k < k1; ++k) {
-        const Neighbours zn = d[2] > 1 ? neighbours(k, d[2]) : Neighbours{};
         for (int64_t kk = std::max<int64_t>(0, k - 1); kk <= std::min(d[2] - 1, k + 1); ++kk) ensure(kk);
-        const double* sk = slabAt(k);
         for (int64_t j = 0; j < d[1]; ++j) {
-            const double* c = sk + size_t(j) * nx;
-            const Neighbours yn = d[1] > 1 ? neighbours(j, d[1]) : Neighbours{};
-            RowDifferences diffs{zero, zero, zero, zero, &unit, &unit};
-            if (d[1] > 1)
-                diffs.yPlus = sk + size_t(yn.plus) * nx, diffs.yMinus = sk + size_t(yn.minus) * nx,
-                diffs.y = yn.central ? &two[1] : &one[1];
-            if (d[2] > 1)
-                diffs.zPlus = slabAt(zn.plus) + size_t(j) * nx, diffs.zMinus = slabAt(zn.minus) + size_t(j) * nx,
-                diffs.z = zn.central ? &two[2] : &one[2];
-            gradientX(c, nx, one[0], two[0], gx.data());
-            rowDone(j, k, c, gx.data(), diffs);
+            const double* c = rowAt(j, k);
+            gradientX(c, nx, div.one[0], div.two[0], gx.data());
+            rowDone(j, k, c, gx.data(), rowDifferences(d, j, k, div, scratch.zero.data(), rowAt));
         }
     }
 }
@@ -220,8 +220,7 @@ void gradientRows(const RawGrid& g, double lo, double hi, int64_t k0, int64_t k1
     scratch.gy.resize(nx), scratch.gz.resize(nx);
     gradientRowParts<T>(g, lo, hi, k0, k1, scratch,
                         [&](int64_t j, int64_t k, const double* s, const double* gx, const RowDifferences& r) {
-                            differenceRows(r.yPlus, r.yMinus, nx, *r.y, scratch.gy.data());
-                            differenceRows(r.zPlus, r.zMinus, nx, *r.z, scratch.gz.data());
+                            differencesYZ(r, nx, scratch);
                             rowDone(j, k, s, gx, scratch.gy.data(), scratch.gz.data());
                         });
 }
@@ -243,23 +242,20 @@ void gradientOfRow(const RawGrid& g, double lo, double hi, int64_t j, int64_t k,
 {
     const auto d = g.dims;
     const size_t nx = size_t(d[0]);
-    const Divisor one[3] = {Divisor(g.spacing[0]), Divisor(g.spacing[1]), Divisor(g.spacing[2])};
-    const Divisor two[3] = {Divisor(2.0 * g.spacing[0]), Divisor(2.0 * g.spacing[1]), Divisor(2.0 * g.spacing[2])};
+    const AxisDivisors div(g.spacing);
     const T* v = typedData<T>(g);
     auto& ring = scratch.ring;
     if (ring.size() < 5 * nx) ring.resize(5 * nx);
-    auto row = [&](int slot, int64_t jj, int64_t kk) {
-        double* out = ring.data() + size_t(slot) * nx;
+    int slot = 0;
+    auto rowAt = [&](int64_t jj, int64_t kk) -> const double* {
+        double* out = ring.data() + size_t(slot++) * nx;
         normaliseRun(v + (size_t(kk) * size_t(d[1]) + size_t(jj)) * nx, nx, lo, hi, out);
         return out;
     };
-    const Neighbours yn = d[1] > 1 ? neighbours(j, d[1]) : Neighbours{};
-    const Neighbours zn = d[2] > 1 ? neighbours(k, d[2]) : Neighbours{};
-    RowNeighbours rows{row(0, j, k), nullptr, nullptr, nullptr, nullptr};
-    if (d[1] > 1) rows.yPlus = row(1, yn.plus, k), rows.yMinus = row(2, yn.minus, k);
-    if (d[2] > 1) rows.zPlus = row(3, j, zn.plus), rows.zMinus = row(4, j, zn.minus);
     scratch.gx.resize(nx), scratch.gy.resize(nx), scratch.gz.resize(nx), scratch.zero.assign(nx, 0.0);
-    rowGradient(rows, nx, one, two, yn.central, zn.central, scratch);
+    const double* c = rowAt(j, k);
+    gradientX(c, nx, div.one[0], div.two[0], scratch.gx.data());
+    differencesYZ(rowDifferences(d, j, k, div, scratch.zero.data(), rowAt), nx, scratch);
 }
 
 /// Slabs per task of the gradient passes: each task normalises two slabs beyond its own.
@@ -287,11 +283,12 @@ public:
         int64_t mFirstLayer = 0;
     };
     using Bands = BandsOf<float>;
+    /// A row of float s and, unless null (no gradients: gMax +inf), |∇s/G|².
     void addRow(int64_t j, int64_t k, const float* s, const float* g, Bands& bands);
     /// A row of integer voxels v of a volume without gradients: the minimum and maximum
     /// are taken on the voxels, and only each cell's pair is normalised. Normalisation is
     /// monotonic and meets no NaN here, so these are the bits of normalising every voxel
-    /// first and passing the rows to addRow() with g = +inf.
+    /// first and passing the rows to addRow() without g.
     template <class T>
     void addValueRow(int64_t j, int64_t k, const T* v, double lo, double hi, BandsOf<T>& bands);
     /// Merges a task's cells into the grid's (from any thread), once its last row is in.
