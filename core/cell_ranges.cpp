@@ -42,6 +42,27 @@ void merge(A& a, const B& b)
     a.gMax = std::max(a.gMax, b.gMax);
 }
 
+/// lo = min(lo, s), hi = max(hi, s) and, with g, gm = max(gm, g), element-wise. Kept out
+/// of line: inlined into reduceRow(), GCC 12 left these loops scalar (the packing pass
+/// took 52–58 ms on one thread instead of 34).
+template <class V>
+[[gnu::noinline]] void reduceInto(V* __restrict lo, V* __restrict hi, V* __restrict gm, const V* __restrict s,
+                                  const float* __restrict g, size_t n)
+{
+    if (g) {
+        for (size_t i = 0; i < n; ++i) {
+            lo[i] = std::min(lo[i], s[i]);
+            hi[i] = std::max(hi[i], s[i]);
+            gm[i] = std::max(gm[i], V(g[i]));
+        }
+    } else {
+        for (size_t i = 0; i < n; ++i) {
+            lo[i] = std::min(lo[i], s[i]);
+            hi[i] = std::max(hi[i], s[i]);
+        }
+    }
+}
+
 CellRange emptyCell()
 {
     constexpr float kInf = std::numeric_limits<float>::infinity();
@@ -81,19 +102,8 @@ void CellRangeRows::reduceRow(int64_t j, int64_t k, const V* s, const float* g, 
             std::copy(s, s + nx, lo);
             std::copy(s, s + nx, hi);
             if (g) std::copy(g, g + nx, gm);
-        } else if (g) {
-#pragma omp simd
-            for (size_t i = 0; i < nx; ++i) {
-                lo[i] = std::min(lo[i], s[i]);
-                hi[i] = std::max(hi[i], s[i]);
-                gm[i] = std::max(gm[i], V(g[i]));
-            }
         } else {
-#pragma omp simd
-            for (size_t i = 0; i < nx; ++i) {
-                lo[i] = std::min(lo[i], s[i]);
-                hi[i] = std::max(hi[i], s[i]);
-            }
+            reduceInto(lo, hi, g ? gm : nullptr, s, g, nx);
         }
         if (j != std::min<int64_t>(mDims[1] - 1, (y + 1) * mCell + 1)) continue;
         // The span's last row: reduce over each cell's x span.
@@ -165,7 +175,7 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
         using T = decltype(tag);
         const T* v = typedData<T>(grid);
         tbb::parallel_for(tbb::blocked_range<int64_t>(0, d[2], slabGrain(grid)), [&](const tbb::blocked_range<int64_t>& r) {
-            std::vector<float> s(nx), g(nx, std::numeric_limits<float>::infinity());
+            std::vector<float> s(nx), g(gradientMax ? nx : 0);
             CellRangeRows::Bands bands;
             if constexpr (std::is_integral_v<T>)
                 if (!gradientMax) {
@@ -181,7 +191,7 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
                     for (int64_t j = 0; j < d[1]; ++j) {
                         normaliseRun(v + size_t(j + d[1] * k) * nx, nx, lo, hi, row.data());
                         for (size_t i = 0; i < nx; ++i) s[i] = float(row[i]);
-                        rows.addRow(j, k, s.data(), g.data(), bands);
+                        rows.addRow(j, k, s.data(), nullptr, bands);
                     }
                 rows.flush(bands);
                 return;
@@ -191,23 +201,21 @@ std::vector<CellRange> cellRanges(const RawGrid& grid, double lo, double hi, std
             gradientRowParts<T>(
                 grid, lo, hi, r.begin(), r.end(), scratch.local(),
                 [&](int64_t j, int64_t k, const double* sd, const double* x, const RowDifferences& yz) {
-                    const Divisor &dy = *yz.y, &dz = *yz.z;
-                    if (dy.exact && dz.exact) {  // the usual case, a loop without divisions
+                    auto row = [&](auto y, auto z) {  // y(i), z(i): the row's differences
 #pragma omp simd
                         for (size_t i = 0; i < nx; ++i) {
-                            const float fx = component(x[i]), fy = component((yz.yPlus[i] - yz.yMinus[i]) * dy.inv),
-                                        fz = component((yz.zPlus[i] - yz.zMinus[i]) * dz.inv);
+                            const float fx = component(x[i]), fy = component(y(i)), fz = component(z(i));
                             s[i] = float(sd[i]);
                             g[i] = fx * fx + fy * fy + fz * fz;
                         }
-                    } else {
-                        for (size_t i = 0; i < nx; ++i) {
-                            const float fx = component(x[i]), fy = component(difference(yz.yPlus[i], yz.yMinus[i], dy)),
-                                        fz = component(difference(yz.zPlus[i], yz.zMinus[i], dz));
-                            s[i] = float(sd[i]);
-                            g[i] = fx * fx + fy * fy + fz * fz;
-                        }
-                    }
+                    };
+                    const Divisor &dy = *yz.y, &dz = *yz.z;
+                    if (dy.exact && dz.exact)  // the usual case, a loop without divisions
+                        row([&](size_t i) { return (yz.yPlus[i] - yz.yMinus[i]) * dy.inv; },
+                            [&](size_t i) { return (yz.zPlus[i] - yz.zMinus[i]) * dz.inv; });
+                    else
+                        row([&](size_t i) { return difference(yz.yPlus[i], yz.yMinus[i], dy); },
+                            [&](size_t i) { return difference(yz.zPlus[i], yz.zMinus[i], dz); });
                     rows.addRow(j, k, s.data(), g.data(), bands);
                 });
             rows.flush(bands);
